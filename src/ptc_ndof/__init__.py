@@ -1,0 +1,44 @@
+"""ptc_ndof: PTC-RLC (predefined-time sliding-mode control + Actor-Critic RBF learning) on any
+URDF robot arm, with Pinocchio as the nominal model and the true plant.
+
+Quick start::
+
+    import ptc_ndof
+    result = ptc_ndof.Scenario().run()          # the paper's 2-DOF case, PTC-RLC
+    print(ptc_ndof.metrics.summary(result))
+"""
+
+from __future__ import annotations
+
+__version__ = "0.1.0"
+
+from ptc_ndof import errors, metrics
+from ptc_ndof.controllers import CONTROLLERS, Controller, make_controller
+from ptc_ndof.errors import PtcError
+from ptc_ndof.plant import Plant, PlantParams
+from ptc_ndof.references import Reference, make_reference
+from ptc_ndof.result import Result
+from ptc_ndof.robot import Robot, load_robot
+from ptc_ndof.scenario import Scenario, run
+from ptc_ndof.simulate import DivergenceGuard, simulate
+
+__all__ = [
+    "CONTROLLERS",
+    "Controller",
+    "DivergenceGuard",
+    "Plant",
+    "PlantParams",
+    "PtcError",
+    "Reference",
+    "Result",
+    "Robot",
+    "Scenario",
+    "__version__",
+    "errors",
+    "load_robot",
+    "make_controller",
+    "make_reference",
+    "metrics",
+    "run",
+    "simulate",
+]

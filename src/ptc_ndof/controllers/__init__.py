@@ -1,0 +1,56 @@
+"""Controller registry: ``make_controller(name, robot, **params)``.
+
+Names: ``ptc-rlc`` (the paper's controller), ``baseline`` (PTC-RLC without the Actor),
+``ntsmc`` (non-singular terminal SMC), ``ctpd`` (computed-torque PD). ``robot`` is the model
+the controller believes in (the nominal robot); it never sees the true plant.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from ptc_ndof.controllers.base import Controller, NominalModel
+from ptc_ndof.controllers.ctpd import CTPD, CTPDParams
+from ptc_ndof.controllers.ntsmc import NTSMC, NTSMCParams
+from ptc_ndof.controllers.ptc_rlc import PTCRLC, Baseline, ParameterWarning, PTCParams
+from ptc_ndof.errors import UnknownNameError
+from ptc_ndof.robot import Robot
+
+CONTROLLERS: dict[str, type[Controller]] = {
+    "ptc-rlc": PTCRLC,
+    "baseline": Baseline,
+    "ntsmc": NTSMC,
+    "ctpd": CTPD,
+}
+
+
+def controller_class(name: str) -> type[Controller]:
+    """The class registered under ``name``, or UnknownNameError listing the known names."""
+    try:
+        return CONTROLLERS[name]
+    except KeyError:
+        raise UnknownNameError(
+            f"unknown controller {name!r}; known: {', '.join(CONTROLLERS)}"
+        ) from None
+
+
+def make_controller(name: str, robot: Robot, **params: Any) -> Controller:
+    """Build the controller ``name`` for the nominal ``robot`` with parameter overrides."""
+    return controller_class(name).build(robot, **params)
+
+
+__all__ = [
+    "CONTROLLERS",
+    "CTPD",
+    "NTSMC",
+    "PTCRLC",
+    "Baseline",
+    "CTPDParams",
+    "Controller",
+    "NTSMCParams",
+    "NominalModel",
+    "PTCParams",
+    "ParameterWarning",
+    "controller_class",
+    "make_controller",
+]

@@ -1,0 +1,145 @@
+"""Controller interface, the nominal-model torque map, and parameter validation helpers."""
+
+from __future__ import annotations
+
+import math
+from abc import ABC, abstractmethod
+from dataclasses import asdict, fields
+from typing import Any, ClassVar
+
+import numpy as np
+import pinocchio as pin
+
+from ptc_ndof.errors import ParameterError, ShapeError
+from ptc_ndof.robot import Robot
+
+
+class NominalModel:
+    """The controller's model: τ = M0(q) u + C0(q, v) v + G0(q) = rnea0(q, v, u), O(n).
+
+    Never forms M0 in the control step: one ``pin.rnea`` call maps a desired acceleration u
+    to a torque.
+    """
+
+    def __init__(self, robot: Robot) -> None:
+        self.robot = robot
+        self.model = robot.model
+        self.data = robot.model.createData()
+        self.euclidean = robot.is_euclidean
+
+    def torque(self, q: np.ndarray, v: np.ndarray, u: np.ndarray) -> np.ndarray:
+        """rnea0(q, v, u)."""
+        return pin.rnea(self.model, self.data, q, v, u)
+
+    def position_error(self, q: np.ndarray, q_ref: np.ndarray) -> np.ndarray:
+        """e1 = q_ref ⊖ q in velocity space (plain difference for revolute/prismatic arms)."""
+        if self.euclidean:
+            return q_ref - q
+        return pin.difference(self.model, q, q_ref)
+
+
+class Controller(ABC):
+    """A joint-space tracking controller built once for a nominal robot.
+
+    After each :meth:`step` the diagnostics ``e1``, ``s``, ``l_hat`` (n,), ``J_hat`` (float)
+    and ``bellman`` (n,) describe that step (zeros where a controller has no such quantity).
+    """
+
+    name: ClassVar[str] = ""
+    Params: ClassVar[type]
+
+    def __init__(self, robot: Robot, params: Any) -> None:
+        self.robot = robot
+        self.params = params
+        self.n = robot.nv
+        self.nominal = NominalModel(robot)
+        self.e1 = np.zeros(self.n)
+        self.s = np.zeros(self.n)
+        self.l_hat = np.zeros(self.n)
+        self.J_hat = 0.0
+        self.bellman = np.zeros(self.n)
+
+    @classmethod
+    def build(cls, robot: Robot, params: Any = None, **overrides: Any) -> Controller:
+        """Validate ``params`` (a Params instance, or defaults + keyword overrides) and build."""
+        if params is None:
+            params = make_params(cls.Params, overrides)
+        elif overrides:
+            params = make_params(cls.Params, {**asdict(params), **overrides})
+        return cls(robot, params)
+
+    @abstractmethod
+    def step(
+        self, t: float, q: np.ndarray, v: np.ndarray, q_ref: np.ndarray, v_ref: np.ndarray,
+        a_ref: np.ndarray,
+    ) -> np.ndarray:
+        """Torque τ (n,) for the measured state (q, v) and the reference at time t."""
+
+    def reset(self) -> None:
+        """Forget every internal state (delay buffers, weights): a fresh run."""
+        for arr in (self.e1, self.s, self.l_hat, self.bellman):
+            arr[:] = 0.0
+        self.J_hat = 0.0
+
+    def describe(self) -> dict[str, Any]:
+        """Name and parameters as plain JSON-able values."""
+        return {"controller": self.name, **_jsonable(asdict(self.params))}
+
+
+def make_params(cls: type, values: dict[str, Any]) -> Any:
+    """Build a Params dataclass, rejecting unknown names with the list of known ones."""
+    known = {f.name for f in fields(cls)}
+    unknown = sorted(set(values) - known)
+    if unknown:
+        raise ParameterError(
+            f"unknown parameter(s) {unknown} for {cls.__name__}; known: {', '.join(sorted(known))}"
+        )
+    return cls(**values)
+
+
+def per_joint(name: str, value: Any, n: int, *, positive: bool = True,
+              allow_zero: bool = False) -> np.ndarray:
+    """Broadcast a scalar or length-n gain to an (n,) float array, with a clear error."""
+    try:
+        arr = np.asarray(value, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise ParameterError(f"{name} must be a number or a list of {n} numbers, got {value!r}") \
+            from exc
+    if arr.ndim == 0:
+        arr = np.full(n, float(arr))
+    elif arr.shape != (n,):
+        raise ShapeError(
+            f"{name} has {arr.size} values but the robot has {n} joints; give one number or {n}"
+        )
+    if not np.all(np.isfinite(arr)):
+        raise ParameterError(f"{name} must be finite, got {value!r}")
+    if positive and (np.any(arr < 0) if allow_zero else np.any(arr <= 0)):
+        bound = "≥ 0" if allow_zero else "> 0"
+        raise ParameterError(f"{name} must be {bound} for every joint, got {value!r}")
+    return arr
+
+
+def positive_scalar(name: str, value: Any, unit: str = "") -> float:
+    """A finite float > 0, or ParameterError naming it."""
+    try:
+        x = float(value)
+    except (TypeError, ValueError) as exc:
+        raise ParameterError(f"{name} must be a number, got {value!r}") from exc
+    if not (math.isfinite(x) and x > 0):
+        raise ParameterError(f"{name} must be finite and > 0{(' ' + unit) if unit else ''}, "
+                             f"got {value!r}")
+    return x
+
+
+def _jsonable(d: dict[str, Any]) -> dict[str, Any]:
+    out: dict[str, Any] = {}
+    for key, val in d.items():
+        if isinstance(val, np.ndarray):
+            out[key] = val.tolist()
+        elif isinstance(val, tuple):
+            out[key] = list(val)
+        elif callable(val):
+            out[key] = getattr(val, "__name__", "callable")
+        else:
+            out[key] = val
+    return out

@@ -1,0 +1,216 @@
+"""PTC-RLC: predefined-time delayed sliding surface + Lemma 1 reaching law + Actor (+ Critic).
+
+    τ = rnea0(q, v, u_eq + u_rob - l̂)   ⇒   s' = -u_rob - (l - l̂)
+
+"baseline" is the same law with the Actor off (l̂ ≡ 0), as in the paper's comparison.
+This is the plain-numpy reference implementation; :mod:`ptc_ndof.kernels` holds the fast path.
+"""
+
+from __future__ import annotations
+
+import warnings
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from ptc_ndof._types import Gain
+from ptc_ndof.actor import INPUT_MAPS, Actor
+from ptc_ndof.controllers.base import Controller, per_joint, positive_scalar
+from ptc_ndof.critic import Critic
+from ptc_ndof.errors import ParameterError
+from ptc_ndof.rbf import grid_centres
+from ptc_ndof.reaching import chi, reaching_law
+from ptc_ndof.robot import Robot
+from ptc_ndof.surface import DelayBuffer, DelayGain, equivalent_control, sliding_surface
+
+
+class ParameterWarning(UserWarning):
+    """A parameter is legal but outside a theorem's assumptions (e.g. χ ≤ 1 in Lemma 1)."""
+
+
+@dataclass(frozen=True)
+class PTCParams:
+    """PTC-RLC parameters; defaults are the paper's Table 1. Gains may be scalars or (n,).
+
+    Attributes:
+        Tc: s, predefined convergence time (h = Tc / 3).
+        a: 1/s, sliding-surface rate.
+        k: rad/s², robust gain of the reaching law (per joint allowed).
+        lam: -, reaching-law exponent gain λ.
+        mu: -, reaching-law exponent saturation μ (χ = λ/(1+μ) must exceed 1).
+        eps: rad/s, boundary layer ϵ of sat(s/ϵ).
+        eta_a: Actor learning rate η_a.
+        eta_c: Critic learning rate η_c.
+        W_bar: Weight-norm bound W̄ of Actor and Critic.
+        nodes: Actor RBF grid nodes per input axis (N = nodes²; the paper's N = 25 → 5).
+        width: Actor RBF width ω.
+        grid_range: Actor centres span [-grid_range, grid_range]² in z.
+        Mb: Bump sharpness M of R_h.
+        dt: s, control period (sets the delay-buffer length h/dt; interpolated if fractional).
+        actor: Use the Actor (False gives the paper's Baseline).
+        actor_input: "errors" (z = [e1, e2]), "state" (z = [q, v]) or f(e1, e2, q, v) -> (n, 2).
+        critic: Run the Critic (reported Ĵ and Bellman residual; never fed to the torque).
+        critic_nodes: Critic RBF nodes on e1_i (per joint).
+        critic_width: rad, Critic RBF width.
+        Q: Critic utility weight on e1².
+        R: Critic utility weight on τ².
+        gamma_d: s, Critic discount time constant.
+    """
+
+    Tc: float = 4.5
+    a: float = 1.5
+    k: Gain = 9.9
+    lam: Gain = 3.0
+    mu: Gain = 1.2
+    eps: Gain = 0.05
+    eta_a: Gain = 10.0
+    eta_c: float = 30.0
+    W_bar: Gain = 50.0
+    nodes: int = 5
+    width: float = 0.4
+    grid_range: float = 1.0
+    Mb: float = 1.0
+    dt: float = 1e-3
+    actor: bool = True
+    actor_input: str | Callable[..., Any] = "errors"
+    critic: bool = True
+    critic_nodes: int = 5
+    critic_width: float = 0.4
+    Q: Gain = 1.0
+    R: Gain = 1e-3
+    gamma_d: float = 1.0
+
+    def __post_init__(self) -> None:
+        positive_scalar("Tc", self.Tc, "s (the predefined convergence time)")
+        positive_scalar("a", self.a, "1/s")
+        positive_scalar("Mb", self.Mb)
+        positive_scalar("dt", self.dt, "s")
+        positive_scalar("width", self.width, "(RBF width ω)")
+        positive_scalar("critic_width", self.critic_width)
+        positive_scalar("grid_range", self.grid_range)
+        positive_scalar("eta_c", self.eta_c)
+        positive_scalar("gamma_d", self.gamma_d, "s")
+        if self.dt >= self.Tc / 3.0:
+            raise ParameterError(
+                f"dt = {self.dt} s must be smaller than h = Tc/3 = {self.Tc / 3:.6g} s; "
+                "use a smaller dt or a larger Tc"
+            )
+        for name in ("nodes", "critic_nodes"):
+            value = getattr(self, name)
+            if not (isinstance(value, (int, np.integer)) and value >= 1):
+                raise ParameterError(f"{name} must be an integer ≥ 1, got {value!r}")
+        if not callable(self.actor_input) and self.actor_input not in INPUT_MAPS:
+            raise ParameterError(
+                f"actor_input must be one of {INPUT_MAPS} or a callable, got {self.actor_input!r}"
+            )
+
+
+@dataclass(frozen=True)
+class JointGains:
+    """PTCParams broadcast to (n,) arrays and checked against the robot."""
+
+    k: np.ndarray
+    lam: np.ndarray
+    mu: np.ndarray
+    eps: np.ndarray
+    eta_a: np.ndarray
+    W_bar: np.ndarray
+    Q: np.ndarray
+    R: np.ndarray
+
+    @classmethod
+    def from_params(cls, p: PTCParams, n: int) -> JointGains:
+        gains = cls(
+            k=per_joint("k", p.k, n), lam=per_joint("lam", p.lam, n),
+            mu=per_joint("mu", p.mu, n, allow_zero=True), eps=per_joint("eps", p.eps, n),
+            eta_a=per_joint("eta_a", p.eta_a, n, allow_zero=True),
+            W_bar=per_joint("W_bar", p.W_bar, n), Q=per_joint("Q", p.Q, n, allow_zero=True),
+            R=per_joint("R", p.R, n, allow_zero=True),
+        )
+        bad = chi(gains.lam, gains.mu) <= 1.0
+        if np.any(bad):
+            warnings.warn(
+                f"χ = λ/(1+μ) ≤ 1 on joints {np.flatnonzero(bad).tolist()}: Lemma 1's fixed-time "
+                "reaching is not guaranteed; raise lam or lower mu",
+                ParameterWarning, stacklevel=4,
+            )
+        return gains
+
+
+class PTCRLC(Controller):
+    """PTC-RLC controller (numpy reference path)."""
+
+    name = "ptc-rlc"
+    Params = PTCParams
+
+    def __init__(self, robot: Robot, params: PTCParams) -> None:
+        super().__init__(robot, params)
+        p = params
+        n = self.n
+        self.gains = JointGains.from_params(p, n)
+        self.delay_gain = DelayGain(p.Tc, p.a, p.Mb)
+        self.buf_e1 = DelayBuffer(n, self.delay_gain.h, p.dt)
+        self.buf_e2 = DelayBuffer(n, self.delay_gain.h, p.dt)
+        self.actor = Actor(
+            n, grid_centres(p.nodes, 2, -p.grid_range, p.grid_range), p.width,
+            self.gains.eta_a, self.gains.W_bar, p.actor_input,
+        )
+        self.critic = Critic(
+            n, np.linspace(-1.0, 1.0, p.critic_nodes), p.critic_width, p.eta_c,
+            self.gains.W_bar, self.gains.Q, self.gains.R, p.gamma_d,
+        )
+        # K0 and K0' are only nonzero on (2h, 3h): skip the exp outside it.
+        self._window = (2.0 * self.delay_gain.h, 3.0 * self.delay_gain.h)
+
+    def reset(self) -> None:
+        super().reset()
+        self.buf_e1.reset()
+        self.buf_e2.reset()
+        self.actor.reset()
+        self.critic.reset()
+
+    def gain_at(self, t: float) -> tuple[float, float]:
+        """(K0(t), K0'(t)); exactly (0, 0) outside (2h, 3h)."""
+        if self._window[0] < t < self._window[1]:
+            return self.delay_gain.K0_and_dot(t)
+        return 0.0, 0.0
+
+    def step(
+        self, t: float, q: np.ndarray, v: np.ndarray, q_ref: np.ndarray, v_ref: np.ndarray,
+        a_ref: np.ndarray,
+    ) -> np.ndarray:
+        p, g = self.params, self.gains
+        e1 = self.nominal.position_error(q, q_ref)
+        e2 = v_ref - v
+        e1_d, e2_d = self.buf_e1.delayed(), self.buf_e2.delayed()
+        self.buf_e1.push(e1)
+        self.buf_e2.push(e2)
+        K0, K0_dot = self.gain_at(t)
+        s = sliding_surface(e1, e2, e1_d, p.a, K0)
+        u_eq = equivalent_control(a_ref, e2, e1_d, e2_d, p.a, K0, K0_dot)
+        u_rob = reaching_law(s, g.k, g.lam, g.mu, g.eps)
+        if p.actor:
+            psi = self.actor.features(self.actor.inputs(e1, e2, q, v))
+            l_hat = self.actor.output(psi)
+            self.actor.update(s, psi, p.dt)
+        else:
+            l_hat = np.zeros(self.n)
+        tau = self.nominal.torque(q, v, u_eq + u_rob - l_hat)
+        if p.critic:
+            self.J_hat, self.bellman[:] = self.critic.update(e1, e2, tau, p.dt)
+        self.e1[:], self.s[:], self.l_hat[:] = e1, s, l_hat
+        return tau
+
+
+class Baseline(PTCRLC):
+    """The paper's Baseline: PTC-RLC with the Actor off (l̂ ≡ 0)."""
+
+    name = "baseline"
+
+    @classmethod
+    def build(cls, robot: Robot, params: Any = None, **overrides: Any) -> Controller:
+        overrides.setdefault("actor", False)
+        return super().build(robot, params, **overrides)
+

@@ -1,0 +1,81 @@
+"""Exceptions raised by ptc_ndof.
+
+Every error the library raises on purpose is a subclass of :class:`PtcError`, and its
+message names the offending value and says how to fix it. Validation happens at the
+boundary (when a controller, plant, reference or scenario is built), never in the hot loop.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+
+class PtcError(Exception):
+    """Base class of every error raised by ptc_ndof."""
+
+
+class ParameterError(PtcError, ValueError):
+    """A parameter has an impossible value (non-positive time, wrong length, NaN...)."""
+
+
+class ShapeError(ParameterError):
+    """An array has the wrong shape for the robot (e.g. q0 of length 3 on a 7-DOF arm)."""
+
+
+class UnknownNameError(PtcError, ValueError):
+    """A registry name (controller, reference, robot) is not known; the message lists the known ones."""
+
+
+class RobotLoadError(PtcError):
+    """A robot could not be loaded (missing file, unknown example-robot-data name, bad lock)."""
+
+
+class URDFError(RobotLoadError):
+    """A URDF is malformed or physically impossible (negative mass, indefinite inertia...)."""
+
+
+class URDFWarning(UserWarning):
+    """A URDF is usable but incomplete (missing inertial, missing limits); a default is used."""
+
+
+class ReferenceError_(PtcError):
+    """A reference trajectory raised or returned values of the wrong shape or non-finite."""
+
+
+class MissingDependencyError(PtcError, ImportError):
+    """An optional dependency is needed for this feature; the message names the extra to install."""
+
+
+class VisualizationError(PtcError):
+    """Meshcat or plotting failed (bad trajectory shape, viewer could not start)."""
+
+
+class ResultFileError(PtcError):
+    """A saved Result file is truncated, foreign or from an incompatible version."""
+
+
+class SimulationDiverged(PtcError):
+    """The closed loop produced a non-finite or out-of-bound state, torque or weight.
+
+    Attributes:
+        t: Simulated time of the failing step, s.
+        joint: Index of the first offending joint (-1 when not joint-specific).
+        what: Which quantity diverged ("q", "v", "tau", "weights").
+        state: Dict with the last finite q and v.
+        result: The partial :class:`~ptc_ndof.result.Result` up to the last good step.
+    """
+
+    def __init__(
+        self, message: str, *, t: float, joint: int, what: str,
+        state: dict[str, Any] | None = None, result: Any = None,
+    ) -> None:
+        super().__init__(message)
+        self.t = t
+        self.joint = joint
+        self.what = what
+        self.state = state or {}
+        self.result = result
+
+
+# Public alias with a friendlier name (ReferenceError is a Python builtin).
+TrajectoryError = ReferenceError_

@@ -1,0 +1,133 @@
+"""Result of a simulation: arrays over time plus metadata, saved to / loaded from ``.npz``."""
+
+from __future__ import annotations
+
+import json
+import zipfile
+from dataclasses import dataclass, field, fields
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ptc_ndof.errors import ResultFileError
+
+FORMAT = "ptc_ndof.Result/1"
+ARRAYS = ("t", "q", "v", "tau", "q_ref", "v_ref", "e1", "s", "l_hat", "J_hat", "bellman",
+          "step_time")
+
+
+@dataclass
+class Result:
+    """One closed-loop run, sampled at every control step.
+
+    Attributes:
+        t: (T,) s, time of each control step.
+        q: (T, nq) measured configuration at t.
+        v: (T, nv) rad/s, joint velocities at t.
+        tau: (T, nv) N·m, commanded torque.
+        q_ref: (T, nv) rad, reference joint angles.
+        v_ref: (T, nv) rad/s, reference velocities.
+        e1: (T, nv) rad, position error q_ref ⊖ q.
+        s: (T, nv) sliding variable (zeros for controllers without one).
+        l_hat: (T, nv) rad/s², Actor estimate of the lumped uncertainty.
+        J_hat: (T,) Critic estimate of the cost-to-go.
+        bellman: (T, nv) Critic Bellman residual per joint.
+        step_time: (T,) s, wall time of each controller step.
+        meta: Scenario, parameters, library version, seed, status ("complete", "diverged",
+            "interrupted").
+    """
+
+    t: np.ndarray
+    q: np.ndarray
+    v: np.ndarray
+    tau: np.ndarray
+    q_ref: np.ndarray
+    v_ref: np.ndarray
+    e1: np.ndarray
+    s: np.ndarray
+    l_hat: np.ndarray
+    J_hat: np.ndarray
+    bellman: np.ndarray
+    step_time: np.ndarray
+    meta: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def n(self) -> int:
+        """Number of joints."""
+        return int(self.tau.shape[1])
+
+    @property
+    def dt(self) -> float:
+        """s, control period."""
+        return float(self.meta.get("dt", self.t[1] - self.t[0] if self.t.size > 1 else 0.0))
+
+    @property
+    def error_norm(self) -> np.ndarray:
+        """(T,) rad, ‖e1(t)‖."""
+        return np.linalg.norm(self.e1, axis=1)
+
+    def truncated(self, steps: int) -> Result:
+        """The first ``steps`` samples (used for partial results)."""
+        kw = {name: getattr(self, name)[:steps] for name in ARRAYS}
+        return Result(**kw, meta=dict(self.meta))
+
+    def save(self, path: str | Path) -> Path:
+        """Write an ``.npz`` file (arrays + JSON metadata); returns the path."""
+        path = Path(path)
+        if path.suffix != ".npz":
+            path = path.with_suffix(".npz")
+        path.parent.mkdir(parents=True, exist_ok=True)
+        arrays = {name: getattr(self, name) for name in ARRAYS}
+        np.savez_compressed(path, __format__=np.array(FORMAT),
+                            __meta__=np.array(json.dumps(self.meta, default=_json_default)),
+                            **arrays)
+        return path
+
+    @classmethod
+    def load(cls, path: str | Path) -> Result:
+        """Read a file written by :meth:`save`; ResultFileError if truncated or foreign."""
+        path = Path(path)
+        if not path.is_file():
+            raise ResultFileError(f"no result file at {str(path)!r}")
+        try:
+            with np.load(path, allow_pickle=False) as data:
+                if "__format__" not in data.files or str(data["__format__"]) != FORMAT:
+                    raise ResultFileError(
+                        f"{str(path)!r} is not a ptc_ndof result (expected format {FORMAT}); "
+                        "was it written by Result.save()?"
+                    )
+                missing = [name for name in ARRAYS if name not in data.files]
+                if missing:
+                    raise ResultFileError(f"{str(path)!r} lacks arrays {missing}")
+                arrays = {name: data[name] for name in ARRAYS}
+                meta = json.loads(str(data["__meta__"]))
+        except ResultFileError:
+            raise
+        except (OSError, ValueError, zipfile.BadZipFile, EOFError, KeyError) as exc:
+            raise ResultFileError(
+                f"cannot read {str(path)!r} ({type(exc).__name__}: {exc}); the file is truncated "
+                "or not an npz written by Result.save()"
+            ) from exc
+        return cls(**arrays, meta=meta)
+
+    def plot(self, path: str | Path | None = None) -> Any:
+        """Quick look: tracking, error norm and torque (needs matplotlib)."""
+        from ptc_ndof.viz.plots import plot_result
+
+        return plot_result(self, path)
+
+    def equals(self, other: Result) -> bool:
+        """Bit-identical arrays (timings excluded) and identical metadata."""
+        same = all(np.array_equal(getattr(self, f.name), getattr(other, f.name))
+                   for f in fields(self) if f.name not in ("meta", "step_time"))
+        return same and json.dumps(self.meta, default=_json_default, sort_keys=True) == \
+            json.dumps(other.meta, default=_json_default, sort_keys=True)
+
+
+def _json_default(obj: Any) -> Any:
+    if isinstance(obj, np.ndarray):
+        return obj.tolist()
+    if isinstance(obj, (np.floating, np.integer)):
+        return obj.item()
+    return repr(obj)

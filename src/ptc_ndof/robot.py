@@ -1,0 +1,344 @@
+"""Robot: a Pinocchio model (+ visuals) built from a URDF, example-robot-data or code.
+
+A :class:`Robot` is the *true* arm as its URDF describes it. The controller's nominal model is
+``robot.scaled(nominal_mass_scale)``: the same kinematics with every link mass and rotational
+inertia multiplied by the factor (the paper's 80 % mismatch is the default 1.8).
+
+Specs accepted by :func:`load_robot`:
+
+- a shipped name (``"two-link"``; see :mod:`ptc_ndof.robots`),
+- an example-robot-data name (``"panda"``, ``"ur5"``, ...),
+- ``"chain:N"``: a generated N-link serial arm (``"chain:N:planar"`` for parallel axes),
+- a path to a URDF file (meshes resolved through ``package_dirs``).
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+
+from ptc_ndof.errors import ParameterError, RobotLoadError, UnknownNameError
+
+# Fingers carry no load in the tracking task; lock them by default (7-DOF Panda arm).
+DEFAULT_LOCKS: dict[str, tuple[str, ...]] = {
+    "panda": ("panda_finger_joint1", "panda_finger_joint2"),
+}
+
+
+@dataclass
+class Robot:
+    """A robot arm: Pinocchio model, optional geometry, and where it came from.
+
+    Attributes:
+        model: Pinocchio kinematic/dynamic model (fixed base).
+        name: Short display name.
+        spec: The spec string it was loaded from (used to reload it, e.g. in worker processes).
+        visual_model: Visual geometry for meshcat, or None.
+        collision_model: Collision geometry, or None.
+        q_home: Home configuration (nq,), inside the joint limits.
+        lock: Names of the joints locked out of the original model.
+        mass_scale: Factor applied to every link inertia relative to the source URDF.
+    """
+
+    model: pin.Model
+    name: str = "robot"
+    spec: str = ""
+    visual_model: pin.GeometryModel | None = None
+    collision_model: pin.GeometryModel | None = None
+    q_home: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    lock: tuple[str, ...] = ()
+    mass_scale: float = 1.0
+
+    def __post_init__(self) -> None:
+        if self.model.nv == 0:
+            raise RobotLoadError(
+                f"robot {self.name!r} has no actuated joints (nv = 0); "
+                "give a URDF with revolute/prismatic joints or lock fewer joints"
+            )
+        if self.q_home.size == 0:
+            self.q_home = _default_home(self.model)
+        self.q_home = np.asarray(self.q_home, dtype=float).copy()
+        if self.q_home.shape != (self.model.nq,):
+            raise ParameterError(
+                f"q_home has shape {self.q_home.shape}, expected ({self.model.nq},) for {self.name!r}"
+            )
+
+    # -- construction -------------------------------------------------------------------
+    @classmethod
+    def from_model(
+        cls, model: pin.Model, *, name: str | None = None,
+        visual_model: pin.GeometryModel | None = None, q_home: np.ndarray | None = None,
+    ) -> Robot:
+        """Wrap an existing ``pin.Model`` (e.g. built in code)."""
+        if not isinstance(model, pin.Model):
+            raise ParameterError(f"from_model expects a pinocchio.Model, got {type(model).__name__}")
+        return cls(
+            model=model, name=name or model.name or "robot", spec="", visual_model=visual_model,
+            q_home=np.zeros(0) if q_home is None else np.asarray(q_home, dtype=float),
+        )
+
+    @classmethod
+    def from_urdf(
+        cls, path: str | Path, *, package_dirs: Sequence[str] | None = None,
+        lock: Sequence[str] | None = None, name: str | None = None, check: bool = True,
+    ) -> Robot:
+        """Load a URDF file (checked with yourdfpy first), optionally locking joints."""
+        path = Path(path)
+        if not path.is_file():
+            raise RobotLoadError(
+                f"URDF file {str(path)!r} does not exist; give a path to a .urdf file, a shipped "
+                "name (see `ptc-ndof robots`), an example-robot-data name, or chain:N"
+            )
+        if check:
+            from ptc_ndof.robots import check_urdf
+
+            check_urdf(path)
+        dirs = [str(d) for d in (package_dirs or [])] or [str(path.parent)]
+        try:
+            model = pin.buildModelFromUrdf(str(path))
+        except Exception as exc:  # Pinocchio raises plain RuntimeError / ValueError
+            raise RobotLoadError(f"Pinocchio could not build {str(path)!r}: {exc}") from exc
+        visual = _try_geometry(path, model, dirs, pin.GeometryType.VISUAL)
+        collision = _try_geometry(path, model, dirs, pin.GeometryType.COLLISION)
+        robot = cls(
+            model=model, name=name or model.name or path.stem, spec=str(path),
+            visual_model=visual, collision_model=collision,
+        )
+        return robot.locked(lock) if lock else robot
+
+    # -- derived robots -----------------------------------------------------------------
+    def locked(self, joints: Sequence[str], q_lock: np.ndarray | None = None) -> Robot:
+        """Reduced robot with ``joints`` locked at ``q_lock`` (default: ``q_home``)."""
+        names = list(joints)
+        unknown = [j for j in names if not self.model.existJointName(j)]
+        if unknown:
+            raise RobotLoadError(
+                f"cannot lock {unknown} on {self.name!r}: no such joint. "
+                f"Known joints: {', '.join(self.joint_names)}"
+            )
+        ids = [self.model.getJointId(j) for j in names]
+        q_ref = self.q_home if q_lock is None else np.asarray(q_lock, dtype=float)
+        geoms = [g for g in (self.visual_model, self.collision_model) if g is not None]
+        if geoms:
+            reduced, geoms_r = pin.buildReducedModel(self.model, geoms, ids, q_ref)
+        else:
+            reduced, geoms_r = pin.buildReducedModel(self.model, ids, q_ref), []
+        it = iter(geoms_r)
+        visual = next(it) if self.visual_model is not None else None
+        collision = next(it) if self.collision_model is not None else None
+        keep = [
+            i for i in range(1, self.model.njoints) if self.model.names[i] not in names
+        ]
+        q_home = np.concatenate(
+            [self.q_home[self.model.idx_qs[i]:self.model.idx_qs[i] + self.model.nqs[i]]
+             for i in keep]
+        ) if keep else np.zeros(0)
+        return Robot(
+            model=reduced, name=self.name, spec=self.spec, visual_model=visual,
+            collision_model=collision, q_home=q_home, lock=tuple(self.lock) + tuple(names),
+            mass_scale=self.mass_scale,
+        )
+
+    def scaled(self, factor: float) -> Robot:
+        """Copy with every link mass and rotational inertia multiplied by ``factor``.
+
+        The centre of mass of each link stays where it is, so M(q), C(q, v) and G(q) all scale
+        by ``factor``: this is the nominal model of the paper (m0 = 1.8 m).
+        """
+        if not (isinstance(factor, (int, float)) and math.isfinite(factor) and factor > 0):
+            raise ParameterError(
+                f"nominal mass scale must be a finite number > 0, got {factor!r} "
+                "(1.0 = perfect model, the paper uses 1.8)"
+            )
+        model = self.model.copy()
+        for i in range(model.njoints):
+            inertia = model.inertias[i]
+            model.inertias[i] = pin.Inertia(
+                inertia.mass * factor, inertia.lever.copy(), inertia.inertia * factor
+            )
+        return Robot(
+            model=model, name=self.name, spec=self.spec, visual_model=self.visual_model,
+            collision_model=self.collision_model, q_home=self.q_home, lock=self.lock,
+            mass_scale=self.mass_scale * factor,
+        )
+
+    # -- facts --------------------------------------------------------------------------
+    @property
+    def nq(self) -> int:
+        """Configuration size."""
+        return int(self.model.nq)
+
+    @property
+    def nv(self) -> int:
+        """Number of joint velocities = number of controlled joints."""
+        return int(self.model.nv)
+
+    @property
+    def joint_names(self) -> list[str]:
+        """Names of the actuated joints, in velocity order."""
+        return [self.model.names[i] for i in range(1, self.model.njoints)]
+
+    @property
+    def effort_limit(self) -> np.ndarray:
+        """Effort (torque) limits from the URDF, N·m; inf where the URDF gives none or 0."""
+        lim = np.asarray(self.model.effortLimit, dtype=float).copy()
+        lim[~np.isfinite(lim) | (lim <= 0)] = np.inf
+        return lim
+
+    @property
+    def position_limits(self) -> tuple[np.ndarray, np.ndarray]:
+        """(lower, upper) joint position limits, rad, in configuration space."""
+        return (np.asarray(self.model.lowerPositionLimit, dtype=float).copy(),
+                np.asarray(self.model.upperPositionLimit, dtype=float).copy())
+
+    @property
+    def is_euclidean(self) -> bool:
+        """True when q and v live in the same space (no continuous / free joints): e1 = q_d − q."""
+        return self.model.nq == self.model.nv
+
+    def angles_to_q(self, angles: np.ndarray) -> np.ndarray:
+        """Joint angles (nv,) or (T, nv) → configurations (nq,) or (T, nq).
+
+        Revolute and prismatic joints store the angle itself; a continuous joint stores
+        (cos θ, sin θ). The conversion is ``pin.integrate(model, neutral, angles)``.
+        """
+        angles = np.asarray(angles, dtype=float)
+        if self.is_euclidean:
+            return angles + pin.neutral(self.model) if angles.ndim == 1 else angles + pin.neutral(
+                self.model)[None, :]
+        q0 = pin.neutral(self.model)
+        if angles.ndim == 1:
+            return pin.integrate(self.model, q0, angles)
+        return np.stack([pin.integrate(self.model, q0, a) for a in angles])
+
+    def mass_matrix(self, q: np.ndarray | None = None) -> np.ndarray:
+        """Joint-space inertia M(q) (nv, nv) from CRBA, symmetrised (default q = q_home)."""
+        data = self.model.createData()
+        M = pin.crba(self.model, data, self.q_home if q is None else np.asarray(q, dtype=float))
+        return np.triu(M) + np.triu(M, 1).T
+
+    def total_mass(self) -> float:
+        """Sum of link masses, kg."""
+        return float(sum(self.model.inertias[i].mass for i in range(self.model.njoints)))
+
+
+def _default_home(model: pin.Model) -> np.ndarray:
+    """Neutral configuration, clipped into finite joint limits."""
+    q = pin.neutral(model)
+    lo, hi = model.lowerPositionLimit, model.upperPositionLimit
+    finite = np.isfinite(lo) & np.isfinite(hi) & (hi > lo)
+    if model.nq == model.nv:
+        q[finite] = np.clip(q[finite], lo[finite], hi[finite])
+    return q
+
+
+def _try_geometry(
+    path: Path, model: pin.Model, dirs: list[str], kind: pin.GeometryType
+) -> pin.GeometryModel | None:
+    """Build the visual / collision geometry; None (with a warning) if meshes are missing."""
+    try:
+        return pin.buildGeomFromUrdf(model, str(path), kind, package_dirs=dirs)
+    except Exception as exc:  # missing mesh files should not stop control
+        warnings.warn(
+            f"could not load {kind.name.lower()} geometry of {path.name} ({exc}); "
+            "pass package_dirs=[...] pointing to the meshes' package root to view it",
+            stacklevel=3,
+        )
+        return None
+
+
+def _load_example_robot_data(name: str) -> Robot:
+    import example_robot_data as erd
+
+    try:
+        wrapper = erd.load(name)
+    except Exception as exc:
+        raise RobotLoadError(f"example-robot-data could not load {name!r}: {exc}") from exc
+    model = wrapper.model
+    if model.joints[1].shortname() == "JointModelFreeFlyer":
+        raise RobotLoadError(
+            f"{name!r} is a floating-base robot; ptc_ndof controls fixed-base arms "
+            "(try panda, ur5, iiwa, or lock the base)"
+        )
+    q0 = getattr(wrapper, "q0", None)
+    return Robot(
+        model=model, name=name, spec=name, visual_model=wrapper.visual_model,
+        collision_model=wrapper.collision_model,
+        q_home=np.zeros(0) if q0 is None else np.asarray(q0, dtype=float),
+    )
+
+
+def load_robot(
+    spec: str | Path | Robot | pin.Model = "two-link",
+    lock: Sequence[str] | None = None,
+    package_dirs: Sequence[str] | None = None,
+) -> Robot:
+    """Load a robot from a spec (see module docstring) and lock the requested joints.
+
+    Args:
+        spec: Shipped name, example-robot-data name, ``chain:N[:planar]``, URDF path, a
+            :class:`Robot` (returned as is) or a ``pin.Model``.
+        lock: Joint names to lock at the home configuration. ``None`` uses the robot's
+            default (the Panda's two fingers); ``[]`` locks nothing.
+        package_dirs: Folders where ``package://`` mesh URIs are resolved.
+
+    Raises:
+        UnknownNameError: ``spec`` is neither a known name nor an existing file.
+        RobotLoadError: the file or model is unusable, or a lock names no joint.
+    """
+    from ptc_ndof import robots
+
+    if isinstance(spec, Robot):
+        return spec.locked(lock) if lock else spec
+    if isinstance(spec, pin.Model):
+        robot = Robot.from_model(spec)
+        return robot.locked(lock) if lock else robot
+    text = str(spec).strip()
+    if text.startswith("chain:"):
+        robot = _load_chain(text)
+    elif text in robots.SHIPPED:
+        robot = Robot.from_urdf(robots.shipped_path(text), name=text, check=False)
+        robot.spec = text
+    elif text.endswith(".urdf") or Path(text).exists():
+        robot = Robot.from_urdf(text, package_dirs=package_dirs)
+    elif text in _erd_names():
+        robot = _load_example_robot_data(text)
+    else:
+        known = ", ".join(sorted(robots.available_robots()))
+        raise UnknownNameError(
+            f"unknown robot {text!r}. Known names: {known}; or give a path to a .urdf file"
+        )
+    locks = DEFAULT_LOCKS.get(text, ()) if lock is None else tuple(lock)
+    return robot.locked(locks) if locks else robot
+
+
+def _load_chain(text: str) -> Robot:
+    from ptc_ndof import robots
+
+    parts = text.split(":")
+    planar = len(parts) == 3 and parts[2] == "planar"
+    if len(parts) not in (2, 3) or (len(parts) == 3 and not planar) or not parts[1].isdigit():
+        raise UnknownNameError(
+            f"bad chain spec {text!r}: write chain:N (e.g. chain:7) or chain:N:planar"
+        )
+    path = robots.chain(int(parts[1]), planar=planar)
+    robot = Robot.from_urdf(path, name=text, check=False)
+    robot.spec = text
+    return robot
+
+
+def _erd_names() -> set[str]:
+    """Names example-robot-data knows (without loading any)."""
+    try:
+        from example_robot_data.robots_loader import ROBOTS
+    except Exception:  # pragma: no cover - layout changed between versions
+        from ptc_ndof.robots import EXAMPLE_ROBOT_DATA_ARMS
+
+        return set(EXAMPLE_ROBOT_DATA_ARMS)
+    return set(ROBOTS)

@@ -1,0 +1,162 @@
+"""Scenario: everything that defines a run (robot, controller, reference, plant, timing).
+
+``Scenario()`` is the paper's 2-DOF case: PTC-RLC with Table 1 gains on the two-link arm, the
+reference q_d = [sin t, cos t], q(0) = [0.5, 0.5], v(0) = 0, dt = 1 ms, 50 s, nominal masses
+1.8 × true, and the paper's friction/disturbance. Scenarios are plain data: they pickle, so
+sweeps can ship them to worker processes.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass, field
+from typing import Any, NamedTuple
+
+import numpy as np
+
+from ptc_ndof.controllers import Controller, controller_class, make_controller
+from ptc_ndof.errors import ParameterError, ShapeError
+from ptc_ndof.plant import Plant, PlantParams, default_plant_params
+from ptc_ndof.references import Reference, make_reference
+from ptc_ndof.result import Result
+from ptc_ndof.robot import Robot, load_robot
+from ptc_ndof.simulate import DivergenceGuard, simulate
+
+# Controllers that take the predefined time Tc.
+_TIMED = ("ptc-rlc", "baseline")
+
+
+class Built(NamedTuple):
+    """The objects a Scenario builds."""
+
+    robot: Robot
+    nominal: Robot
+    controller: Controller
+    plant: Plant
+    reference: Reference
+    q0: np.ndarray
+    v0: np.ndarray
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A closed-loop experiment.
+
+    Attributes:
+        robot: Robot spec (see :func:`ptc_ndof.load_robot`).
+        controller: Registry name: ptc-rlc, baseline, ntsmc, ctpd.
+        reference: Reference name (sine, high-frequency, step, min-jerk) or a callable.
+        duration: s, simulated time.
+        dt: s, control period = integration step.
+        Tc: s, predefined convergence time (PTC-RLC / Baseline; metrics report e1 at Tc).
+        nominal_mass_scale: Nominal masses = this × true masses (the paper: 1.8).
+        controller_params: Overrides of the controller's parameter dataclass.
+        plant: True-plant settings (None: the robot's default, see plant.default_plant_params).
+        q0: Initial joint angles (None: [0.5, 0.5] on two-link, else reference(0) + 0.2 rad).
+        v0: Initial velocities, rad/s (None: zeros).
+        lock: Joints to lock (None: the robot's default).
+        seed: Seed recorded with the result (and used by stochastic plant options).
+    """
+
+    robot: str = "two-link"
+    controller: str = "ptc-rlc"
+    reference: Any = "sine"
+    duration: float = 50.0
+    dt: float = 1e-3
+    Tc: float = 4.5
+    nominal_mass_scale: float = 1.8
+    controller_params: dict[str, Any] = field(default_factory=dict)
+    plant: PlantParams | None = None
+    q0: tuple[float, ...] | None = None
+    v0: tuple[float, ...] | None = None
+    lock: tuple[str, ...] | None = None
+    seed: int = 0
+
+    def with_params(self, **values: Any) -> Scenario:
+        """Copy with fields replaced; other names go to ``controller_params`` (e.g. k=20)."""
+        own = {f.name for f in dataclasses.fields(self)}
+        direct = {k: v for k, v in values.items() if k in own}
+        extra = {k: v for k, v in values.items() if k not in own}
+        if extra:
+            direct["controller_params"] = {**self.controller_params, **extra}
+        return dataclasses.replace(self, **direct)
+
+    def build(self, robot: Robot | None = None) -> Built:
+        """Load the robot and build nominal model, controller, plant, reference and x0."""
+        if robot is None:
+            robot = load_robot(self.robot, lock=self.lock)
+        nominal = robot.scaled(self.nominal_mass_scale)
+        params = dict(self.controller_params)
+        params.setdefault("dt", self.dt)
+        if self.controller in _TIMED:
+            params.setdefault("Tc", self.Tc)
+        controller_class(self.controller)  # unknown name → error before any work
+        controller = make_controller(self.controller, nominal, **params)
+        plant = Plant(robot, self.plant or default_plant_params(robot), self.dt)
+        reference = make_reference(self.reference, robot)
+        q0, v0 = self._initial_state(robot, reference)
+        return Built(robot, nominal, controller, plant, reference, q0, v0)
+
+    def _initial_state(self, robot: Robot, reference: Reference) -> tuple[np.ndarray, np.ndarray]:
+        n = robot.nv
+        if self.q0 is not None:
+            angles = _vector("q0", self.q0, n)
+        elif robot.spec == "two-link":
+            angles = np.array([0.5, 0.5])
+        else:
+            angles = reference(0.0)[0] + 0.2
+            if robot.is_euclidean:
+                lo, hi = robot.position_limits
+                angles = np.clip(angles, lo, hi)
+        v0 = np.zeros(n) if self.v0 is None else _vector("v0", self.v0, n)
+        q0 = angles if robot.is_euclidean else robot.angles_to_q(angles)
+        return q0, v0
+
+    def run(self, *, progress: bool | None = False, robot: Robot | None = None,
+            guard: DivergenceGuard = DivergenceGuard()) -> Result:
+        """Build and simulate; the Result's meta records this scenario."""
+        built = self.build(robot)
+        return simulate(built.controller, built.plant, built.reference, duration=self.duration,
+                        q0=built.q0, v0=built.v0, meta=self.describe(built), guard=guard,
+                        progress=progress)
+
+    def describe(self, built: Built | None = None) -> dict[str, Any]:
+        """JSON-able metadata: scenario fields, resolved parameters, version."""
+        from ptc_ndof import __version__
+
+        meta: dict[str, Any] = {
+            "robot": self.robot, "controller": self.controller,
+            "reference": self.reference if isinstance(self.reference, str) else "callable",
+            "duration": self.duration, "dt": self.dt, "Tc": self.Tc,
+            "nominal_mass_scale": self.nominal_mass_scale, "seed": self.seed,
+            "version": __version__,
+        }
+        if built is not None:
+            meta["params"] = built.controller.describe()
+            meta["plant"] = dataclasses.asdict(built.plant.params)
+            meta["effort_limit"] = [x if math.isfinite(x) else None
+                                    for x in built.plant.effort.tolist()]
+            lo, hi = built.robot.position_limits
+            meta["position_limits"] = [[x if math.isfinite(x) else None for x in lo.tolist()],
+                                       [x if math.isfinite(x) else None for x in hi.tolist()]]
+            meta["joint_names"] = built.robot.joint_names
+        return meta
+
+
+def _vector(name: str, value: Any, n: int) -> np.ndarray:
+    try:
+        arr = np.asarray(value, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise ParameterError(f"{name} must be {n} numbers, got {value!r}") from exc
+    if arr.shape != (n,):
+        raise ShapeError(f"{name} has shape {arr.shape}; the robot has {n} joints, give {n} values")
+    if not np.all(np.isfinite(arr)):
+        raise ParameterError(f"{name} contains NaN or inf: {value!r}")
+    return arr
+
+
+def run(**kwargs: Any) -> Result:
+    """Shortcut: ``run(robot="panda", controller="baseline", k=40)`` = Scenario(...).run()."""
+    progress = kwargs.pop("progress", False)
+    return Scenario().with_params(**kwargs).run(progress=progress)

@@ -1,0 +1,198 @@
+"""The closed loop: reference → controller (nominal model) → true plant (ABA), logged each step.
+
+Per step k (t = k dt): the controller sees (q, v) and the reference at t and returns τ; the plant
+integrates over [t, t + dt]. Logs are pre-allocated; the reference is sampled for the whole
+time grid before the loop. Every ``check_every`` steps the logged block is checked: a
+non-finite value or a state beyond the bounds stops the run with
+:class:`~ptc_ndof.errors.SimulationDiverged`, which carries the partial Result. Ctrl-C stops
+the run and returns the partial Result with ``meta["status"] = "interrupted"``.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+import time
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from ptc_ndof.controllers.base import Controller
+from ptc_ndof.errors import ParameterError, SimulationDiverged
+from ptc_ndof.plant import Plant
+from ptc_ndof.references import Reference
+from ptc_ndof.result import Result
+
+
+@dataclass(frozen=True)
+class DivergenceGuard:
+    """When a run counts as diverged.
+
+    Attributes:
+        max_velocity: rad/s, any |v_i| above this stops the run.
+        max_error: rad, any |e1_i| above this stops the run.
+        check_every: steps between checks (a cheap vectorised test of the logged block).
+    """
+
+    max_velocity: float = 1e3
+    max_error: float = 1e2
+    check_every: int = 100
+
+
+def _steps(duration: float, dt: float) -> int:
+    if not (isinstance(duration, (int, float)) and math.isfinite(duration) and duration > 0):
+        raise ParameterError(f"duration must be a finite number of seconds > 0, got {duration!r}")
+    steps = round(duration / dt)
+    if steps < 1:
+        raise ParameterError(f"duration {duration} s is shorter than one step dt = {dt} s")
+    return steps
+
+
+def _progress(steps: int, enabled: bool | None) -> Any:
+    """A tqdm bar on a terminal (None when disabled, in CI, or when stderr is not a TTY)."""
+    import os
+
+    if enabled is False or (enabled is None and (os.environ.get("CI") or not sys.stderr.isatty())):
+        return None
+    from tqdm import tqdm
+
+    return tqdm(total=steps, unit="step", unit_scale=True, leave=False, mininterval=0.5)
+
+
+def simulate(
+    controller: Controller,
+    plant: Plant,
+    reference: Reference,
+    *,
+    duration: float,
+    q0: np.ndarray,
+    v0: np.ndarray,
+    meta: dict[str, Any] | None = None,
+    guard: DivergenceGuard = DivergenceGuard(),
+    progress: bool | None = False,
+) -> Result:
+    """Run the closed loop for ``duration`` seconds and return the logged :class:`Result`.
+
+    Args:
+        controller: Built for the nominal robot; reset before the run.
+        plant: The true plant; set to (q0, v0) before the run.
+        reference: Joint-angle reference (sampled on the whole time grid up front).
+        duration: s, simulated time.
+        q0: (nq,) initial configuration. v0: (nv,) initial velocity.
+        meta: Metadata stored in the Result (scenario, parameters, seed...).
+        guard: Divergence bounds.
+        progress: True shows a tqdm bar, None shows one only on an interactive terminal.
+
+    Raises:
+        SimulationDiverged: with ``.result`` holding the run up to the last good step.
+    """
+    dt = float(controller.params.dt)
+    if abs(plant.dt - dt) > 1e-15:
+        raise ParameterError(f"controller dt = {dt} s and plant dt = {plant.dt} s differ")
+    steps = _steps(duration, dt)
+    n, nq = controller.n, plant.model.nq
+    t = np.arange(steps) * dt
+    q_ref, v_ref, a_ref = reference.sample(t)
+    _check_reference(q_ref, v_ref, a_ref, steps, n)
+    q_ref_cfg = q_ref if plant.euclidean else plant.robot.angles_to_q(q_ref)
+
+    logs = {name: np.zeros((steps, n)) for name in ("v", "tau", "e1", "s", "l_hat", "bellman")}
+    log_q = np.zeros((steps, nq))
+    J_hat = np.zeros(steps)
+    step_time = np.zeros(steps)
+    controller.reset()
+    plant.reset(q0, v0)
+    bar = _progress(steps, progress)
+    status, done, checked = "complete", steps, 0
+    perf = time.perf_counter
+    k = 0
+    try:
+        for k in range(steps):
+            q, v, tk = plant.q, plant.v, t[k]
+            log_q[k] = q
+            logs["v"][k] = v
+            start = perf()
+            tau = controller.step(tk, q, v, q_ref_cfg[k], v_ref[k], a_ref[k])
+            step_time[k] = perf() - start
+            logs["tau"][k] = tau
+            logs["e1"][k] = controller.e1
+            logs["s"][k] = controller.s
+            logs["l_hat"][k] = controller.l_hat
+            logs["bellman"][k] = controller.bellman
+            J_hat[k] = controller.J_hat
+            plant.step(tau, tk)
+            if k + 1 - checked >= guard.check_every or k == steps - 1:
+                _check_block(checked, k + 1, log_q, logs, guard, plant)
+                if bar is not None:
+                    bar.update(k + 1 - checked)
+                checked = k + 1
+    except KeyboardInterrupt:
+        status, done = "interrupted", k
+    except _Diverged as div:
+        status, done = "diverged", div.k
+        partial = _result(t, log_q, logs, q_ref, v_ref, J_hat, step_time, meta, status, done)
+        raise SimulationDiverged(
+            f"simulation diverged at t = {t[div.k]:.4f} s: {div.what} of joint {div.joint} "
+            f"is {div.value!r} ({div.why}). Lower the gains, shorten dt, or check the model; "
+            "the partial result is in exc.result",
+            t=float(t[div.k]), joint=div.joint, what=div.what,
+            state={"q": log_q[max(div.k - 1, 0)].copy(), "v": logs["v"][max(div.k - 1, 0)].copy()},
+            result=partial,
+        ) from None
+    finally:
+        if bar is not None:
+            bar.close()
+    return _result(t, log_q, logs, q_ref, v_ref, J_hat, step_time, meta, status, done)
+
+
+class _Diverged(Exception):
+    def __init__(self, k: int, what: str, joint: int, value: float, why: str) -> None:
+        self.k, self.what, self.joint, self.value, self.why = k, what, joint, value, why
+
+
+def _check_block(lo: int, hi: int, log_q: np.ndarray, logs: dict[str, np.ndarray],
+                 guard: DivergenceGuard, plant: Plant) -> None:
+    """Raise _Diverged at the first bad sample of rows [lo, hi), or if the plant state is bad."""
+    blocks = (("q", log_q[lo:hi], math.inf), ("v", logs["v"][lo:hi], guard.max_velocity),
+              ("tau", logs["tau"][lo:hi], math.inf), ("e1", logs["e1"][lo:hi], guard.max_error),
+              ("l_hat", logs["l_hat"][lo:hi], math.inf))
+    first: tuple[int, str, int, float, str] | None = None
+    for what, block, bound in blocks:
+        bad = ~np.isfinite(block) | (np.abs(block) > bound)
+        if bad.any():
+            row, joint = np.argwhere(bad)[0]
+            value = float(block[row, joint])
+            why = "not finite" if not math.isfinite(value) else f"beyond the bound {bound:g}"
+            if first is None or lo + row < first[0]:
+                first = (lo + int(row), what, int(joint), value, why)
+    if first is None and not (np.all(np.isfinite(plant.q)) and np.all(np.isfinite(plant.v))):
+        first = (hi - 1, "state after the plant step", int(np.argmax(~np.isfinite(plant.v))),
+                 math.nan, "not finite")
+    if first is not None:
+        raise _Diverged(*first)
+
+
+def _check_reference(q: np.ndarray, v: np.ndarray, a: np.ndarray, steps: int, n: int) -> None:
+    from ptc_ndof.errors import TrajectoryError
+
+    for name, arr in (("q_ref", q), ("v_ref", v), ("a_ref", a)):
+        if arr.shape != (steps, n):
+            raise TrajectoryError(f"reference {name} has shape {arr.shape}, expected ({steps}, {n})")
+        if not np.all(np.isfinite(arr)):
+            row = int(np.argwhere(~np.isfinite(arr))[0, 0])
+            raise TrajectoryError(f"reference {name} is NaN/inf from step {row}")
+
+
+def _result(t: np.ndarray, log_q: np.ndarray, logs: dict[str, np.ndarray], q_ref: np.ndarray,
+            v_ref: np.ndarray, J_hat: np.ndarray, step_time: np.ndarray,
+            meta: dict[str, Any] | None, status: str, done: int) -> Result:
+    meta = dict(meta or {})
+    meta["status"] = status
+    meta["steps"] = int(done)
+    return Result(
+        t=t[:done], q=log_q[:done], v=logs["v"][:done], tau=logs["tau"][:done],
+        q_ref=q_ref[:done], v_ref=v_ref[:done], e1=logs["e1"][:done], s=logs["s"][:done],
+        l_hat=logs["l_hat"][:done], J_hat=J_hat[:done], bellman=logs["bellman"][:done],
+        step_time=step_time[:done], meta=meta,
+    )
