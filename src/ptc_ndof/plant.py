@@ -140,6 +140,10 @@ class Plant:
         self.q = q0.copy()
         self.v = v0.copy()
 
+    def measured(self) -> tuple[np.ndarray, np.ndarray]:
+        """(q, v) as the controller's sensors report them."""
+        return self.q, self.v
+
     def disturbance(self, t: float, v: np.ndarray) -> np.ndarray:
         """d(t, v): friction plus the sinusoidal disturbance, N·m."""
         return (-self.viscous * v - self.coulomb * np.sign(v)

@@ -109,9 +109,10 @@ def simulate(
     k = 0
     try:
         for k in range(steps):
-            q, v, tk = plant.q, plant.v, t[k]
-            log_q[k] = q
-            logs["v"][k] = v
+            q, v = plant.measured()
+            tk = t[k]
+            log_q[k] = plant.q
+            logs["v"][k] = plant.v
             start = perf()
             tau = controller.step(tk, q, v, q_ref_cfg[k], v_ref[k], a_ref[k])
             step_time[k] = perf() - start

@@ -1,0 +1,230 @@
+"""Command line: ``ptc-ndof run | compare | robots | ...``. Parsing and printing only.
+
+Each subcommand is a pair ``_add_<name>(subparsers)`` / ``_cmd_<name>(args) -> int`` listed in
+``COMMANDS``. Every :class:`~ptc_ndof.errors.PtcError` becomes a one-line message on stderr and
+exit code 2 (``--debug`` shows the traceback).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+from ptc_ndof.errors import PtcError, SimulationDiverged
+
+JSON_KEYS = ("ss_rms", "ss_max", "e_at_Tc", "settle_time", "overshoot", "torque_tv",
+             "chatter_index", "peak_torque", "us_per_step")
+UNITS = {"ss_rms": "rad", "ss_max": "rad", "e_at_Tc": "rad", "settle_time": "s",
+         "overshoot": "rad", "torque_tv": "N·m/s", "chatter_index": "-", "peak_torque": "N·m",
+         "us_per_step": "µs", "saturation": "-", "limit_violations": "samples"}
+
+
+def _parse_value(text: str) -> Any:
+    """'9.9' → 9.9, '1,2,3' → [1.0, 2.0, 3.0], 'true' → True, else the string."""
+    low = text.strip().lower()
+    if low in ("true", "false"):
+        return low == "true"
+    parts = [p for p in text.split(",") if p.strip()]
+    try:
+        values = [float(p) for p in parts]
+    except ValueError:
+        return text
+    return values[0] if len(values) == 1 and "," not in text else values
+
+
+def _scenario_args(p: argparse.ArgumentParser, *, controller: bool = True) -> None:
+    p.add_argument("--robot", default="two-link",
+                   help="shipped name, example-robot-data name, chain:N or a URDF path")
+    p.add_argument("--lock", default=None, help="comma-separated joints to lock (default: "
+                   "the robot's, e.g. the Panda's fingers); '' locks nothing")
+    if controller:
+        p.add_argument("--controller", default="ptc-rlc",
+                       help="ptc-rlc, baseline, ntsmc or ctpd")
+    p.add_argument("--reference", default="sine", help="sine, high-frequency, step, min-jerk")
+    p.add_argument("--duration", type=float, default=50.0, help="simulated time, s")
+    p.add_argument("--dt", type=float, default=1e-3, help="control period, s")
+    p.add_argument("--Tc", type=float, default=4.5, help="predefined convergence time, s")
+    p.add_argument("--mass-scale", type=float, default=1.8,
+                   help="nominal masses = this × true masses")
+    p.add_argument("--param", action="append", default=[], metavar="NAME=VALUE",
+                   help="controller parameter override, e.g. --param k=20 (repeatable)")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+
+
+def _params(items: list[str]) -> dict[str, Any]:
+    out: dict[str, Any] = {}
+    for item in items:
+        if "=" not in item:
+            raise PtcError(f"--param expects NAME=VALUE, got {item!r}")
+        name, value = item.split("=", 1)
+        out[name.strip()] = _parse_value(value)
+    return out
+
+
+def _scenario(args: argparse.Namespace, controller: str | None = None) -> Any:
+    from ptc_ndof.scenario import Scenario
+
+    lock = None if args.lock is None else tuple(j for j in args.lock.split(",") if j)
+    return Scenario(
+        robot=args.robot, controller=controller or args.controller, reference=args.reference,
+        duration=args.duration, dt=args.dt, Tc=args.Tc, nominal_mass_scale=args.mass_scale,
+        controller_params=_params(args.param), lock=lock,
+    )
+
+
+def _fmt(value: Any) -> str:
+    if isinstance(value, float):
+        if math.isnan(value):
+            return "nan"
+        return f"{value:.3g}" if abs(value) >= 1e-3 or value == 0 else f"{value:.2e}"
+    return str(value)
+
+
+def _table(rows: dict[str, dict[str, Any]]) -> str:
+    """Metric rows × one column per run."""
+    names = list(rows)
+    keys = list(next(iter(rows.values())))
+    width = max(len(k) + len(UNITS.get(k, "")) + 3 for k in keys)
+    head = "metric".ljust(width) + "".join(n.rjust(14) for n in names)
+    lines = [head, "-" * len(head)]
+    for key in keys:
+        label = f"{key} [{UNITS.get(key, '')}]".ljust(width)
+        lines.append(label + "".join(_fmt(rows[n][key]).rjust(14) for n in names))
+    return "\n".join(lines)
+
+
+def _add_run(sub: Any) -> None:
+    p = sub.add_parser("run", help="simulate one controller and print its metrics")
+    _scenario_args(p)
+    p.add_argument("--json", action="store_true", help="print one JSON object of metrics")
+    p.add_argument("--out", default=None, help="directory to write result.npz into")
+
+
+def _cmd_run(args: argparse.Namespace) -> int:
+    from ptc_ndof import metrics
+
+    scenario = _scenario(args)
+    result = _run_reporting(scenario, args)
+    summary = metrics.summary(result)
+    if args.out:
+        path = result.save(Path(args.out) / f"{scenario.controller}.npz")
+        if not args.json:
+            print(f"saved {path}")
+    if args.json:
+        print(json.dumps({k: _json_number(summary[k]) for k in JSON_KEYS}))
+    else:
+        print(f"{scenario.robot} · {scenario.reference} · {scenario.duration:g} s · "
+              f"Tc = {scenario.Tc:g} s · status {result.meta['status']}")
+        print(_table({scenario.controller: summary}))
+    return 0
+
+
+def _run_reporting(scenario: Any, args: argparse.Namespace) -> Any:
+    """Run with a progress bar unless --quiet; a divergence is reported, partial saved."""
+    try:
+        return scenario.run(progress=None if not args.quiet else False)
+    except SimulationDiverged as exc:
+        out = getattr(args, "out", None)
+        if out and exc.result is not None:
+            path = exc.result.save(Path(out) / f"{scenario.controller}_partial.npz")
+            raise PtcError(f"{exc} (partial result saved to {path})") from exc
+        raise
+
+
+def _json_number(value: Any) -> Any:
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    return value
+
+
+def _add_compare(sub: Any) -> None:
+    p = sub.add_parser("compare", help="run ptc-rlc, baseline and ntsmc side by side")
+    _scenario_args(p, controller=False)
+    p.add_argument("--controllers", default="ptc-rlc,baseline,ntsmc",
+                   help="comma-separated controller names")
+    p.add_argument("--json", action="store_true", help="print one JSON object per controller")
+    p.add_argument("--out", default=None, help="directory to write one npz per controller")
+
+
+def _cmd_compare(args: argparse.Namespace) -> int:
+    from ptc_ndof import metrics
+
+    names = [c.strip() for c in args.controllers.split(",") if c.strip()]
+    rows: dict[str, dict[str, Any]] = {}
+    for name in names:
+        scenario = _scenario(args, controller=name)
+        if name not in ("ptc-rlc", "baseline"):  # --param overrides are PTC-RLC gains
+            scenario = scenario.with_params(controller_params={})
+        result = _run_reporting(scenario, args)
+        rows[name] = metrics.summary(result)
+        if args.out:
+            result.save(Path(args.out) / f"{name}.npz")
+    if args.json:
+        print(json.dumps({n: {k: _json_number(r[k]) for k in JSON_KEYS} for n, r in rows.items()}))
+    else:
+        first = _scenario(args, controller=names[0])
+        print(f"{first.robot} · {first.reference} · {first.duration:g} s · Tc = {first.Tc:g} s")
+        print(_table(rows))
+    return 0
+
+
+def _add_robots(sub: Any) -> None:
+    sub.add_parser("robots", help="list the robot names --robot accepts")
+
+
+def _cmd_robots(args: argparse.Namespace) -> int:
+    from ptc_ndof.robots import available_robots
+
+    for name, text in available_robots().items():
+        print(f"{name:<16} {text}")
+    return 0
+
+
+COMMANDS: list[tuple[Callable[[Any], None], Callable[[argparse.Namespace], int]]] = [
+    (_add_run, _cmd_run),
+    (_add_compare, _cmd_compare),
+    (_add_robots, _cmd_robots),
+]
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser with every registered subcommand."""
+    parser = argparse.ArgumentParser(
+        prog="ptc-ndof", description="PTC-RLC robust-learning control on any URDF arm")
+    parser.add_argument("--debug", action="store_true", help="show tracebacks")
+    sub = parser.add_subparsers(dest="command")
+    handlers: dict[str, Callable[[argparse.Namespace], int]] = {}
+    for add, cmd in COMMANDS:
+        before = set(sub.choices)
+        add(sub)
+        for name in set(sub.choices) - before:
+            handlers[name] = cmd
+    parser.set_defaults(_handlers=handlers)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point of the ``ptc-ndof`` console script."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if args.command is None:
+        args = parser.parse_args(["compare", *(argv or [])])
+    try:
+        return args._handlers[args.command](args)
+    except PtcError as exc:
+        if args.debug:
+            raise
+        print(f"ptc-ndof: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("ptc-ndof: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())
