@@ -419,13 +419,13 @@ def _frame_positions(model: pin.Model, qs: np.ndarray) -> np.ndarray:
 def _set_camera(vis: meshcat.Visualizer, points: np.ndarray, link: float) -> None:
     """Place the default camera so that it sees the swept volume diagonally from the front-right.
 
+    meshcat 0.3.2 keeps the orbit target at the world origin; the camera position is given in
+    the y-up ``rotated`` frame, where world (x, y, z) is (x, z, -y).
+
     Args:
         vis: Viewer.
         points: World positions of the robot's frames over the motion, shape (N, 3).
         link: Margin for bodies beyond the last frame (the longest link length), m.
-
-    meshcat 0.3.2 keeps the orbit target at the world origin; the camera position is given in
-    the y-up ``rotated`` frame, where world (x, y, z) is (x, z, -y).
     """
     low, high = points.min(axis=0), points.max(axis=0)
     reach = max(float(np.max(np.linalg.norm(points, axis=1))) + link, 0.3)
