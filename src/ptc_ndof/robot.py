@@ -66,7 +66,8 @@ class Robot:
         self.q_home = np.asarray(self.q_home, dtype=float).copy()
         if self.q_home.shape != (self.model.nq,):
             raise ParameterError(
-                f"q_home has shape {self.q_home.shape}, expected ({self.model.nq},) for {self.name!r}"
+                f"q_home has shape {self.q_home.shape}, expected ({self.model.nq},) "
+                f"for {self.name!r}"
             )
 
     # -- construction -------------------------------------------------------------------
@@ -75,9 +76,30 @@ class Robot:
         cls, model: pin.Model, *, name: str | None = None,
         visual_model: pin.GeometryModel | None = None, q_home: np.ndarray | None = None,
     ) -> Robot:
-        """Wrap an existing ``pin.Model`` (e.g. built in code)."""
+        """Wrap an existing ``pin.Model`` (e.g. built in code).
+
+        Raises:
+            ParameterError: ``model`` is not a ``pin.Model``.
+            RobotLoadError: floating base, no actuated joint, or a link with negative or
+                non-finite mass.
+        """
         if not isinstance(model, pin.Model):
-            raise ParameterError(f"from_model expects a pinocchio.Model, got {type(model).__name__}")
+            raise ParameterError(
+                f"from_model expects a pinocchio.Model, got {type(model).__name__}"
+            )
+        label = name or model.name or "robot"
+        if model.njoints > 1 and model.joints[1].shortname() == "JointModelFreeFlyer":
+            raise RobotLoadError(
+                f"model {label!r} has a floating base; ptc_ndof controls fixed-base arms "
+                "(build the model without the free-flyer root joint)"
+            )
+        for i in range(1, model.njoints):
+            mass = float(model.inertias[i].mass)
+            if not (math.isfinite(mass) and mass >= 0.0):
+                raise RobotLoadError(
+                    f"model {label!r}: the body of joint {model.names[i]!r} has mass {mass}; "
+                    "every mass must be a finite number >= 0 kg"
+                )
         return cls(
             model=model, name=name or model.name or "robot", spec="", visual_model=visual_model,
             q_home=np.zeros(0) if q_home is None else np.asarray(q_home, dtype=float),
@@ -91,14 +113,17 @@ class Robot:
         """Load a URDF file (checked with yourdfpy first), optionally locking joints."""
         path = Path(path)
         if not path.is_file():
+            what = "is a directory, not a file" if path.is_dir() else "does not exist"
             raise RobotLoadError(
-                f"URDF file {str(path)!r} does not exist; give a path to a .urdf file, a shipped "
+                f"URDF file {str(path)!r} {what}; give a path to a .urdf file, a shipped "
                 "name (see `ptc-ndof robots`), an example-robot-data name, or chain:N"
             )
         if check:
             from ptc_ndof.robots import check_urdf
 
             check_urdf(path)
+        if isinstance(package_dirs, (str, Path)):
+            package_dirs = [str(package_dirs)]
         dirs = [str(d) for d in (package_dirs or [])] or [str(path.parent)]
         try:
             model = pin.buildModelFromUrdf(str(path))
@@ -115,8 +140,8 @@ class Robot:
     # -- derived robots -----------------------------------------------------------------
     def locked(self, joints: Sequence[str], q_lock: np.ndarray | None = None) -> Robot:
         """Reduced robot with ``joints`` locked at ``q_lock`` (default: ``q_home``)."""
-        names = list(joints)
-        unknown = [j for j in names if not self.model.existJointName(j)]
+        names = list(dict.fromkeys([joints] if isinstance(joints, str) else joints))
+        unknown = [j for j in names if j == "universe" or not self.model.existJointName(j)]
         if unknown:
             raise RobotLoadError(
                 f"cannot lock {unknown} on {self.name!r}: no such joint. "
@@ -124,6 +149,11 @@ class Robot:
             )
         ids = [self.model.getJointId(j) for j in names]
         q_ref = self.q_home if q_lock is None else np.asarray(q_lock, dtype=float)
+        if q_ref.shape != (self.model.nq,):
+            raise ParameterError(
+                f"q_lock has shape {q_ref.shape}; give the full configuration "
+                f"({self.model.nq},) of {self.name!r} before locking"
+            )
         geoms = [g for g in (self.visual_model, self.collision_model) if g is not None]
         if geoms:
             reduced, geoms_r = pin.buildReducedModel(self.model, geoms, ids, q_ref)
@@ -284,8 +314,9 @@ def load_robot(
     Args:
         spec: Shipped name, example-robot-data name, ``chain:N[:planar]``, URDF path, a
             :class:`Robot` (returned as is) or a ``pin.Model``.
-        lock: Joint names to lock at the home configuration. ``None`` uses the robot's
-            default (the Panda's two fingers); ``[]`` locks nothing.
+        lock: Joint names to lock at the home configuration (a single name may be a
+            string). ``None`` uses the robot's default (the Panda's two fingers); ``[]``
+            locks nothing.
         package_dirs: Folders where ``package://`` mesh URIs are resolved.
 
     Raises:
@@ -305,7 +336,7 @@ def load_robot(
     elif text in robots.SHIPPED:
         robot = Robot.from_urdf(robots.shipped_path(text), name=text, check=False)
         robot.spec = text
-    elif text.endswith(".urdf") or Path(text).exists():
+    elif text.endswith((".urdf", ".xml")) or "/" in text or "\\" in text or Path(text).exists():
         robot = Robot.from_urdf(text, package_dirs=package_dirs)
     elif text in _erd_names():
         robot = _load_example_robot_data(text)
@@ -314,7 +345,8 @@ def load_robot(
         raise UnknownNameError(
             f"unknown robot {text!r}. Known names: {known}; or give a path to a .urdf file"
         )
-    locks = DEFAULT_LOCKS.get(text, ()) if lock is None else tuple(lock)
+    locks = DEFAULT_LOCKS.get(text, ()) if lock is None else (
+        (lock,) if isinstance(lock, str) else tuple(lock))
     return robot.locked(locks) if locks else robot
 
 
