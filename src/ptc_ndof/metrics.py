@@ -55,15 +55,23 @@ def settle_time(result: Result, band: float = 2e-2) -> float:
     return math.nan if last == result.t.size - 1 else float(result.t[last + 1])
 
 
-def overshoot(result: Result) -> float:
-    """Largest excursion past the target against the initial error's direction, rad.
+def overshoot(result: Result, t_end: float | None = None) -> float:
+    """Largest excursion past the target during the convergence phase t ≤ t_end, rad.
 
-    For joint i with initial error e1_i(0), overshoot_i = max(0, max_t(-sign(e1_i(0)) e1_i(t))).
-    Meaningful for step references (0 when the error never changes sign).
+    For joint i with initial error e1_i(0), overshoot_i = max(0, max_t(-sign(e1_i(0)) e1_i(t)))
+    over t ≤ t_end (default: the predefined time Tc, the end of the transient by design).
+    Meaningful for step references. Later crossings of the target are disturbance-driven
+    steady-state ripple, which ss_max reports.
     """
+    if t_end is None:
+        t_end = float(result.meta.get("Tc", SS_START))
     sign0 = np.sign(result.e1[0])
-    past = -sign0[None, :] * result.e1
-    return float(max(0.0, np.max(past[:, sign0 != 0]))) if np.any(sign0 != 0) else 0.0
+    moving = sign0 != 0
+    if not np.any(moving):
+        return 0.0
+    window = result.t <= t_end
+    past = -sign0[None, moving] * result.e1[window][:, moving]
+    return float(max(0.0, np.max(past))) if past.size else 0.0
 
 
 def torque_tv(result: Result, per_joint: bool = False) -> float | np.ndarray:

@@ -1,0 +1,68 @@
+"""The command line: metrics table, --json keys, compare, robots, and one-line errors."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+from ptc_ndof.cli import JSON_KEYS, main
+
+
+def test_run_json_prints_the_documented_keys(capsys):
+    assert main(["run", "--duration", "2", "--json", "--quiet"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert set(out) == set(JSON_KEYS)
+    assert 0 < out["ss_rms"] < 0.5 and out["peak_torque"] > 1.0
+
+
+def test_run_writes_the_npz(tmp_path, capsys):
+    from ptc_ndof import Result
+
+    assert main(["run", "--duration", "1", "--quiet", "--controller", "ctpd",
+                 "--out", str(tmp_path)]) == 0
+    result = Result.load(tmp_path / "ctpd.npz")
+    assert result.t.size == 1000 and result.meta["controller"] == "ctpd"
+
+
+def test_compare_prints_three_controllers(capsys):
+    assert main(["compare", "--duration", "1.5", "--quiet"]) == 0
+    out = capsys.readouterr().out
+    for name in ("ptc-rlc", "baseline", "ntsmc", "ss_rms", "torque_tv"):
+        assert name in out
+
+
+def test_param_override_reaches_the_controller(capsys):
+    assert main(["run", "--duration", "1", "--json", "--quiet", "--param", "k=0.5"]) == 0
+    weak = json.loads(capsys.readouterr().out)
+    assert main(["run", "--duration", "1", "--json", "--quiet", "--param", "k=30"]) == 0
+    strong = json.loads(capsys.readouterr().out)
+    assert weak["ss_rms"] != strong["ss_rms"]
+
+
+def test_robots_lists_names(capsys):
+    assert main(["robots"]) == 0
+    out = capsys.readouterr().out
+    assert "two-link" in out and "panda" in out and "chain:N" in out
+
+
+@pytest.mark.parametrize(("args", "needle"), [
+    (["run", "--controller", "pid"], "unknown controller 'pid'"),
+    (["run", "--robot", "r2d2"], "unknown robot 'r2d2'"),
+    (["run", "--reference", "zigzag"], "unknown reference 'zigzag'"),
+    (["run", "--Tc", "-1"], "Tc must be"),
+    (["run", "--duration", "0"], "duration"),
+])
+def test_bad_names_exit_nonzero_with_one_line(args, needle, capsys):
+    assert main([*args, "--quiet"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert needle in err and len(err.splitlines()) == 1 and "Traceback" not in err
+
+
+def test_console_script_error_has_no_traceback():
+    proc = subprocess.run([sys.executable, "-m", "ptc_ndof.cli", "run", "--controller", "nope"],
+                          capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 2
+    assert "Traceback" not in proc.stderr and "unknown controller" in proc.stderr
