@@ -23,7 +23,7 @@ class ShapeError(ParameterError):
 
 
 class UnknownNameError(PtcError, ValueError):
-    """A registry name (controller, reference, robot) is not known; the message lists the known ones."""
+    """A registry name (controller, reference, robot) is unknown; the message lists the known."""
 
 
 class RobotLoadError(PtcError):

@@ -11,6 +11,17 @@ s_i = M_ii(q_home) of the true arm, so one setting means the same on a toy and a
 Integration: semi-implicit (symplectic) Euler at the control period dt (v ← v + dt a, then
 q ← q ⊕ dt v), the scheme of a 1 kHz digital loop; ``integrator="rk4"`` holds τ and the
 disturbance's time argument over the step and takes four ABA evaluations.
+
+Sensors and actuators (all off by default), in the order a sample goes through them:
+
+- measurement (:meth:`Plant.measured`): q_meas = q ⊕ n_q, v_raw = v + n_v with n_q ~ N(0, σ_q²),
+  n_v ~ N(0, σ_v²) per joint, drawn from ``np.random.default_rng(seed)`` (re-seeded by
+  :meth:`Plant.reset`, so a run is reproducible); then an optional first-order low-pass on the
+  velocity, v_meas ← v_meas + β (v_raw - v_meas), β = 1 - exp(-2π f_c dt) (the exact
+  zero-order-hold discretisation of 1 / (1 + s / (2π f_c))), started at the true v0;
+- actuation (:meth:`Plant.step`): the torque applied over step k is the one commanded at step
+  k - m (zero for k < m: the actuator has not received a command yet), then clipped to the
+  effort limits when ``saturate``.
 """
 
 from __future__ import annotations
@@ -42,6 +53,15 @@ class PlantParams:
         saturate: Clip the applied torque to the URDF effort limits.
         payload: kg, point-like mass added at the last joint's frame origin.
         integrator: "euler" (semi-implicit) or "rk4".
+        noise_q: rad, standard deviation of the Gaussian noise on the measured q (per joint
+            allowed; 0 = exact sensor).
+        noise_v: rad/s, standard deviation of the Gaussian noise on the measured v.
+        velocity_cutoff: Hz, cutoff f_c of the first-order low-pass on the measured velocity
+            (0 = no filter).
+        delay_steps: control delay m in steps: the torque applied at step k was commanded at
+            step k - m (0 = none).
+        torque_limit: N·m, effort limits to saturate at instead of the URDF's (one number or
+            one per joint); setting it turns saturation on. None = the URDF's, if ``saturate``.
     """
 
     viscous: Gain = 0.5
@@ -53,6 +73,11 @@ class PlantParams:
     saturate: bool = False
     payload: float = 0.0
     integrator: str = "euler"
+    noise_q: Gain = 0.0
+    noise_v: Gain = 0.0
+    velocity_cutoff: float = 0.0
+    delay_steps: int = 0
+    torque_limit: Gain | None = None
 
     def __post_init__(self) -> None:
         if self.units not in ("torque", "acceleration"):
@@ -61,10 +86,42 @@ class PlantParams:
             raise ParameterError(
                 f"integrator must be one of {INTEGRATORS}, got {self.integrator!r}"
             )
-        if not (math.isfinite(self.payload) and self.payload >= 0):
-            raise ParameterError(f"payload must be ≥ 0 kg, got {self.payload!r}")
-        if not math.isfinite(self.omega):
-            raise ParameterError(f"omega must be finite, got {self.omega!r}")
+        if _number(self.payload) is None or self.payload < 0:
+            raise ParameterError(f"payload must be a number ≥ 0 kg, got {self.payload!r}")
+        for name in ("omega", "phase_step"):
+            if _number(getattr(self, name)) is None:
+                raise ParameterError(f"plant {name} must be a finite number, got "
+                                     f"{getattr(self, name)!r}")
+        for name in ("viscous", "coulomb", "amplitude", "noise_q", "noise_v"):
+            _nonnegative(name, getattr(self, name))
+        if self.torque_limit is not None:
+            limit = _nonnegative("torque_limit", self.torque_limit)
+            if np.any(limit == 0):
+                raise ParameterError(
+                    f"torque_limit must be > 0 N·m, got {self.torque_limit!r}; use None for the "
+                    "URDF effort limits"
+                )
+        if _number(self.velocity_cutoff) is None or self.velocity_cutoff < 0:
+            raise ParameterError(
+                f"velocity_cutoff must be a number ≥ 0 Hz (0 = no filter), got "
+                f"{self.velocity_cutoff!r}"
+            )
+        m = self.delay_steps
+        if isinstance(m, (float, np.floating)) and float(m).is_integer():
+            object.__setattr__(self, "delay_steps", int(m))  # "delay_steps=2" from the CLI
+        elif isinstance(m, bool) or not (isinstance(m, (int, np.integer)) and m >= 0):
+            raise ParameterError(
+                f"delay_steps must be an integer ≥ 0 (control delay in steps), got {m!r}"
+            )
+        if not isinstance(self.saturate, (bool, np.bool_)):
+            raise ParameterError(f"saturate must be True or False, got {self.saturate!r}")
+
+    @property
+    def ideal_sensors(self) -> bool:
+        """True when the controller sees the exact state and the commanded torque, undelayed."""
+        return (not np.any(np.asarray(self.noise_q, dtype=float))
+                and not np.any(np.asarray(self.noise_v, dtype=float))
+                and self.velocity_cutoff == 0 and self.delay_steps == 0)
 
     @classmethod
     def paper(cls) -> PlantParams:
@@ -100,13 +157,21 @@ class Plant:
 
     Args:
         robot: The true robot (its URDF; the controller gets a scaled copy).
-        params: Friction, disturbance and actuator settings.
+        params: Friction, disturbance, sensor and actuator settings.
         dt: s, integration step (= control period).
+        seed: Seed of the sensor-noise generator (re-seeded by :meth:`reset`).
     """
 
-    def __init__(self, robot: Robot, params: PlantParams, dt: float) -> None:
-        if not (math.isfinite(dt) and dt > 0):
-            raise ParameterError(f"dt must be finite and > 0, got {dt!r}")
+    def __init__(self, robot: Robot, params: PlantParams, dt: float, seed: int = 0) -> None:
+        if not isinstance(params, PlantParams):
+            raise ParameterError(
+                f"plant params must be a PlantParams, got {type(params).__name__}"
+            )
+        if _number(dt) is None or dt <= 0:
+            raise ParameterError(f"dt must be a finite number of seconds > 0, got {dt!r}")
+        if isinstance(seed, bool) or not (isinstance(seed, (int, np.integer)) and seed >= 0):
+            raise ParameterError(f"seed must be an integer ≥ 0, got {seed!r}")
+        self.seed = int(seed)
         self.robot = with_payload(robot, params.payload)
         self.params = params
         self.dt = float(dt)
@@ -120,16 +185,33 @@ class Plant:
         self.coulomb = scale * _per_joint("coulomb", params.coulomb, n)
         self.amplitude = scale * _per_joint("amplitude", params.amplitude, n)
         self.phases = params.phase_step * np.arange(n)
-        self.effort = self.robot.effort_limit
+        self.effort = (self.robot.effort_limit if params.torque_limit is None
+                       else _per_joint("torque_limit", params.torque_limit, n))
         self.euclidean = self.robot.is_euclidean
         self.q = self.robot.q_home.copy()
         self.v = np.zeros(n)
         self.tau_applied = np.zeros(n)
+        # Sensors and actuators (module docstring); ideal_sensors: measured() is the state.
+        self.ideal_sensors = params.ideal_sensors
+        self.noise_q = _per_joint("noise_q", params.noise_q, n)
+        self.noise_v = _per_joint("noise_v", params.noise_v, n)
+        cutoff = float(params.velocity_cutoff)
+        self.filter_gain = 1.0 - math.exp(-2.0 * math.pi * cutoff * self.dt) if cutoff else 1.0
+        self.rng = np.random.default_rng(self.seed)
+        self.q_meas, self.v_meas = self.q, self.v
+        self.tau_queue = np.zeros((params.delay_steps, n))
+        self.queue_pos = 0
 
     def reset(self, q0: np.ndarray, v0: np.ndarray) -> None:
         """Set the state (q0 (nq,), v0 (nv,)), validated."""
-        q0 = np.asarray(q0, dtype=float)
-        v0 = np.asarray(v0, dtype=float)
+        try:
+            q0 = np.asarray(q0, dtype=float)
+            v0 = np.asarray(v0, dtype=float)
+        except (TypeError, ValueError) as exc:
+            raise ParameterError(
+                f"initial state must be numbers: q0 ({self.model.nq},), v0 ({self.n},); "
+                f"got q0 = {q0!r}, v0 = {v0!r}"
+            ) from exc
         if q0.shape != (self.model.nq,) or v0.shape != (self.n,):
             raise ShapeError(
                 f"initial state has q0 {q0.shape}, v0 {v0.shape}; expected q0 ({self.model.nq},)"
@@ -139,10 +221,47 @@ class Plant:
             raise ParameterError("initial state q0/v0 contains NaN or inf")
         self.q = q0.copy()
         self.v = v0.copy()
+        self.tau_applied = np.zeros(self.n)
+        self.rng = np.random.default_rng(self.seed)
+        self.tau_queue[:] = 0.0
+        self.queue_pos = 0
+        self.v_meas = self.v.copy()
+        self._sense()
 
     def measured(self) -> tuple[np.ndarray, np.ndarray]:
-        """(q, v) as the controller's sensors report them."""
-        return self.q, self.v
+        """(q, v) as the controller's sensors report them at the current step.
+
+        The exact state when :attr:`ideal_sensors`; else the noisy, filtered sample drawn once
+        per step (by :meth:`reset` and :meth:`step`), so calling this twice gives the same
+        values.
+        """
+        if self.ideal_sensors:
+            return self.q, self.v
+        return self.q_meas, self.v_meas
+
+    def _sense(self) -> None:
+        """Draw the measurement of the current state (noise, then the velocity filter)."""
+        if self.ideal_sensors:
+            self.q_meas, self.v_meas = self.q, self.v
+            return
+        n = self.n
+        q_noise = self.noise_q * self.rng.standard_normal(n)
+        v_raw = self.v + self.noise_v * self.rng.standard_normal(n)
+        self.q_meas = self._integrate(self.q, q_noise, 1.0)
+        self.v_meas = self.v_meas + self.filter_gain * (v_raw - self.v_meas)
+
+    def actuated(self, tau: np.ndarray) -> np.ndarray:
+        """The torque the actuators receive at this step: ``tau`` delayed by ``delay_steps``.
+
+        Pushes ``tau`` into the delay line and returns the command of m steps ago (zeros during
+        the first m steps), saturated by :meth:`applied`.
+        """
+        if self.tau_queue.shape[0] == 0:
+            return self.applied(tau)
+        old = self.tau_queue[self.queue_pos].copy()
+        self.tau_queue[self.queue_pos] = tau
+        self.queue_pos = (self.queue_pos + 1) % self.tau_queue.shape[0]
+        return self.applied(old)
 
     def disturbance(self, t: float, v: np.ndarray) -> np.ndarray:
         """d(t, v): friction plus the sinusoidal disturbance, N·m."""
@@ -150,8 +269,8 @@ class Plant:
                 + self.amplitude * np.sin(self.params.omega * t + self.phases))
 
     def applied(self, tau: np.ndarray) -> np.ndarray:
-        """Torque reaching the joints (clipped to the effort limits when ``saturate``)."""
-        if self.params.saturate:
+        """Torque reaching the joints (clipped to the effort limits when saturating)."""
+        if self.params.saturate or self.params.torque_limit is not None:
             return np.clip(tau, -self.effort, self.effort)
         return tau
 
@@ -160,9 +279,15 @@ class Plant:
         return pin.aba(self.model, self.data, q, v, tau + self.disturbance(t, v))
 
     def step(self, tau: np.ndarray, t: float) -> None:
-        """Advance the state by dt under torque ``tau`` held over [t, t + dt]."""
-        tau = self.applied(tau)
+        """Advance the state by dt with the command ``tau`` (delayed, saturated, then held over
+        [t, t + dt]) and draw the next measurement."""
+        tau = self.actuated(tau)
         self.tau_applied = tau
+        self._advance(tau, t)
+        if not self.ideal_sensors:
+            self._sense()
+
+    def _advance(self, tau: np.ndarray, t: float) -> None:
         dt = self.dt
         if self.params.integrator == "euler":
             self.v = self.v + dt * self.acceleration(self.q, self.v, tau, t)
@@ -193,8 +318,37 @@ class Plant:
         return float(kinetic + pin.computePotentialEnergy(self.model, self.data, self.q))
 
 
+def _number(value: object) -> float | None:
+    """``value`` as a finite float, or None when it is text, a bool, non-numeric or not finite."""
+    if isinstance(value, (str, bytes, bool, np.bool_)):
+        return None
+    try:
+        x = float(value)  # type: ignore[arg-type]
+    except (TypeError, ValueError):
+        return None
+    return x if math.isfinite(x) else None
+
+
+def _nonnegative(name: str, value: object) -> np.ndarray:
+    """A number or sequence of numbers, all finite and ≥ 0, as a float array."""
+    try:
+        if isinstance(value, (str, bytes)) or (
+                isinstance(value, (list, tuple)) and any(isinstance(v, (str, bytes))
+                                                         for v in value)):
+            raise TypeError("text")
+        arr = np.asarray(value, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise ParameterError(
+            f"plant {name} must be a number or a list of numbers (one per joint), got {value!r}"
+        ) from exc
+    if arr.ndim > 1 or not np.all(np.isfinite(arr)) or np.any(arr < 0):
+        raise ParameterError(f"plant {name} must be finite and ≥ 0 (one number or one per "
+                             f"joint), got {value!r}")
+    return arr
+
+
 def _per_joint(name: str, value: Gain, n: int) -> np.ndarray:
-    arr = np.asarray(value, dtype=float)
+    arr = _nonnegative(name, value)
     if arr.ndim == 0:
         arr = np.full(n, float(arr))
     if arr.shape != (n,):

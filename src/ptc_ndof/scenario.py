@@ -10,15 +10,17 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any, NamedTuple
 
 import numpy as np
 
 from ptc_ndof.controllers import Controller, controller_class, make_controller
-from ptc_ndof.errors import ParameterError, ShapeError
+from ptc_ndof.controllers.base import positive_scalar
+from ptc_ndof.errors import ParameterError, ShapeError, UnknownNameError
 from ptc_ndof.plant import Plant, PlantParams, default_plant_params
-from ptc_ndof.references import Reference, make_reference
+from ptc_ndof.references import REFERENCES, Reference, make_reference
 from ptc_ndof.result import Result
 from ptc_ndof.robot import Robot, load_robot
 from ptc_ndof.simulate import DivergenceGuard, simulate
@@ -52,11 +54,17 @@ class Scenario:
         Tc: s, predefined convergence time (PTC-RLC / Baseline; metrics report e1 at Tc).
         nominal_mass_scale: Nominal masses = this × true masses (the paper: 1.8).
         controller_params: Overrides of the controller's parameter dataclass.
-        plant: True-plant settings (None: the robot's default, see plant.default_plant_params).
+        plant: True-plant settings: a PlantParams, a dict of overrides of the robot's default
+            (e.g. {"noise_q": 1e-3}), or None for the default (plant.default_plant_params).
         q0: Initial joint angles (None: [0.5, 0.5] on two-link, else reference(0) + 0.2 rad).
         v0: Initial velocities, rad/s (None: zeros).
         lock: Joints to lock (None: the robot's default).
-        seed: Seed recorded with the result (and used by stochastic plant options).
+        seed: Seed (integer ≥ 0) recorded with the result and seeding the plant's sensor noise.
+
+    Raises:
+        ParameterError: a field has an impossible value (checked at construction, so a typo
+            fails before any robot is loaded; shapes are checked by :meth:`build`).
+        UnknownNameError: unknown controller or reference name.
     """
 
     robot: str = "two-link"
@@ -67,11 +75,38 @@ class Scenario:
     Tc: float = 4.5
     nominal_mass_scale: float = 1.8
     controller_params: dict[str, Any] = field(default_factory=dict)
-    plant: PlantParams | None = None
+    plant: PlantParams | dict[str, Any] | None = None
     q0: tuple[float, ...] | None = None
     v0: tuple[float, ...] | None = None
     lock: tuple[str, ...] | None = None
     seed: int = 0
+
+    def __post_init__(self) -> None:
+        positive_scalar("duration", self.duration, "s (the simulated time)")
+        positive_scalar("dt", self.dt, "s (the control period)")
+        positive_scalar("Tc", self.Tc, "s (the predefined convergence time)")
+        positive_scalar("nominal_mass_scale", self.nominal_mass_scale,
+                        "(1.0 = perfect model, the paper uses 1.8)")
+        if not isinstance(self.controller, str):
+            raise UnknownNameError(f"controller must be a registry name (str), got "
+                                   f"{self.controller!r}")
+        controller_class(self.controller)
+        if isinstance(self.reference, str) and self.reference not in REFERENCES:
+            raise UnknownNameError(
+                f"unknown reference {self.reference!r}; known: {', '.join(REFERENCES)}, or pass "
+                "a callable f(t) -> (q_ref, v_ref, a_ref)"
+            )
+        if not isinstance(self.controller_params, Mapping):
+            raise ParameterError(
+                f"controller_params must be a dict of NAME: value, got {self.controller_params!r}"
+            )
+        if not (self.plant is None or isinstance(self.plant, (PlantParams, Mapping))):
+            raise ParameterError(
+                f"plant must be a PlantParams, a dict of overrides or None, got {self.plant!r}"
+            )
+        if isinstance(self.seed, bool) or not (isinstance(self.seed, (int, np.integer))
+                                               and self.seed >= 0):
+            raise ParameterError(f"seed must be an integer ≥ 0, got {self.seed!r}")
 
     def with_params(self, **values: Any) -> Scenario:
         """Copy with fields replaced; other names go to ``controller_params`` (e.g. k=20)."""
@@ -93,10 +128,25 @@ class Scenario:
             params.setdefault("Tc", self.Tc)
         controller_class(self.controller)  # unknown name → error before any work
         controller = make_controller(self.controller, nominal, **params)
-        plant = Plant(robot, self.plant or default_plant_params(robot), self.dt)
+        plant = Plant(robot, self.plant_params(robot), self.dt, seed=int(self.seed))
         reference = make_reference(self.reference, robot)
         q0, v0 = self._initial_state(robot, reference)
         return Built(robot, nominal, controller, plant, reference, q0, v0)
+
+    def plant_params(self, robot: Robot) -> PlantParams:
+        """The PlantParams of this scenario on ``robot`` (default + overrides if a dict)."""
+        if isinstance(self.plant, PlantParams):
+            return self.plant
+        base = default_plant_params(robot)
+        if not self.plant:
+            return base
+        known = {f.name for f in dataclasses.fields(PlantParams)}
+        unknown = sorted(set(self.plant) - known)
+        if unknown:
+            raise ParameterError(
+                f"unknown plant option(s) {unknown}; known: {', '.join(sorted(known))}"
+            )
+        return dataclasses.replace(base, **self.plant)
 
     def _initial_state(self, robot: Robot, reference: Reference) -> tuple[np.ndarray, np.ndarray]:
         n = robot.nv
@@ -115,11 +165,22 @@ class Scenario:
 
     def run(self, *, progress: bool | None = False, robot: Robot | None = None,
             guard: DivergenceGuard = DivergenceGuard()) -> Result:
-        """Build and simulate; the Result's meta records this scenario."""
+        """Build and simulate; the Result's meta records this scenario and the guard.
+
+        Args:
+            progress: True shows a progress bar, None only on an interactive terminal.
+            robot: An already loaded robot (skips loading ``self.robot``).
+            guard: Divergence bounds (see :class:`~ptc_ndof.simulate.DivergenceGuard`).
+
+        Raises:
+            SimulationDiverged: the run left the guard's bounds; ``exc.result`` is the partial
+                Result (``meta["status"] == "diverged"``), which can be saved.
+        """
         built = self.build(robot)
+        meta = self.describe(built)
+        meta["guard"] = dataclasses.asdict(guard)
         return simulate(built.controller, built.plant, built.reference, duration=self.duration,
-                        q0=built.q0, v0=built.v0, meta=self.describe(built), guard=guard,
-                        progress=progress)
+                        q0=built.q0, v0=built.v0, meta=meta, guard=guard, progress=progress)
 
     def describe(self, built: Built | None = None) -> dict[str, Any]:
         """JSON-able metadata: scenario fields, resolved parameters, version."""
@@ -157,6 +218,10 @@ def _vector(name: str, value: Any, n: int) -> np.ndarray:
 
 
 def run(**kwargs: Any) -> Result:
-    """Shortcut: ``run(robot="panda", controller="baseline", k=40)`` = Scenario(...).run()."""
+    """Shortcut: ``run(robot="panda", controller="baseline", k=40)`` = Scenario(...).run().
+
+    ``progress`` and ``guard`` go to :meth:`Scenario.run`.
+    """
     progress = kwargs.pop("progress", False)
-    return Scenario().with_params(**kwargs).run(progress=progress)
+    guard = kwargs.pop("guard", DivergenceGuard())
+    return Scenario().with_params(**kwargs).run(progress=progress, guard=guard)

@@ -39,6 +39,17 @@ class DivergenceGuard:
     max_error: float = 1e2
     check_every: int = 100
 
+    def __post_init__(self) -> None:
+        for name in ("max_velocity", "max_error"):
+            value = getattr(self, name)
+            if isinstance(value, (str, bool)) or not (isinstance(value, (int, float))
+                                                      and value > 0):
+                raise ParameterError(f"guard {name} must be a number > 0 (inf disables it), "
+                                     f"got {value!r}")
+        every = self.check_every
+        if isinstance(every, bool) or not (isinstance(every, int) and every >= 1):
+            raise ParameterError(f"guard check_every must be an integer ≥ 1 step, got {every!r}")
+
 
 def _steps(duration: float, dt: float) -> int:
     if not (isinstance(duration, (int, float)) and math.isfinite(duration) and duration > 0):
@@ -93,7 +104,7 @@ def simulate(
     steps = _steps(duration, dt)
     n, nq = controller.n, plant.model.nq
     t = np.arange(steps) * dt
-    q_ref, v_ref, a_ref = reference.sample(t)
+    q_ref, v_ref, a_ref = _sample_reference(reference, t)
     _check_reference(q_ref, v_ref, a_ref, steps, n)
     q_ref_cfg = q_ref if plant.euclidean else plant.robot.angles_to_q(q_ref)
 
@@ -174,12 +185,32 @@ def _check_block(lo: int, hi: int, log_q: np.ndarray, logs: dict[str, np.ndarray
         raise _Diverged(*first)
 
 
+def _sample_reference(reference: Reference, t: np.ndarray) -> tuple[np.ndarray, ...]:
+    """reference.sample(t) as three float arrays; TrajectoryError if it raises or is malformed."""
+    from ptc_ndof.errors import PtcError, TrajectoryError
+
+    try:
+        out = reference.sample(t)
+        q, v, a = (np.asarray(x, dtype=float) for x in out)
+    except PtcError:
+        raise
+    except Exception as exc:
+        raise TrajectoryError(
+            f"the reference {type(reference).__name__}.sample raised {type(exc).__name__}: {exc};"
+            " it must return (q_ref, v_ref, a_ref), each of shape (len(t), n)"
+        ) from exc
+    return q, v, a
+
+
 def _check_reference(q: np.ndarray, v: np.ndarray, a: np.ndarray, steps: int, n: int) -> None:
     from ptc_ndof.errors import TrajectoryError
 
     for name, arr in (("q_ref", q), ("v_ref", v), ("a_ref", a)):
         if arr.shape != (steps, n):
-            raise TrajectoryError(f"reference {name} has shape {arr.shape}, expected ({steps}, {n})")
+            raise TrajectoryError(
+                f"reference {name} has shape {arr.shape}, expected ({steps}, {n}): one row per "
+                "time step, one column per joint"
+            )
         if not np.all(np.isfinite(arr)):
             row = int(np.argwhere(~np.isfinite(arr))[0, 0])
             raise TrajectoryError(f"reference {name} is NaN/inf from step {row}")

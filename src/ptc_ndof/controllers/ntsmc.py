@@ -49,14 +49,14 @@ class NTSMCParams:
     dt: float = 1e-3
 
     def __post_init__(self) -> None:
-        if not (1.0 < float(self.gamma) < 2.0):
+        check_backend(self.backend)
+        gamma = positive_scalar("gamma", self.gamma)
+        if not (1.0 < gamma < 2.0):
             raise ParameterError(
                 f"gamma must satisfy 1 < gamma < 2 for a non-singular surface, got {self.gamma!r}"
             )
-        if not (np.isfinite(self.boundary_layer) and self.boundary_layer >= 0):
-            raise ParameterError(
-                f"boundary_layer must be ≥ 0 (0 = sign switching), got {self.boundary_layer!r}"
-            )
+        if self.boundary_layer != 0:
+            positive_scalar("boundary_layer", self.boundary_layer, "(0 = sign switching)")
         positive_scalar("dt", self.dt, "s")
 
 

@@ -99,13 +99,22 @@ class PTCParams:
             )
         for name in ("nodes", "critic_nodes"):
             value = getattr(self, name)
-            if not (isinstance(value, (int, np.integer)) and value >= 1):
+            if isinstance(value, (float, np.floating)) and float(value).is_integer():
+                object.__setattr__(self, name, int(value))  # "--param nodes=7" parses as 7.0
+                value = int(value)
+            if isinstance(value, bool) or not (isinstance(value, (int, np.integer))
+                                               and value >= 1):
                 raise ParameterError(f"{name} must be an integer ≥ 1, got {value!r}")
         if not callable(self.actor_input) and self.actor_input not in INPUT_MAPS:
             raise ParameterError(
                 f"actor_input must be one of {INPUT_MAPS} or a callable, got {self.actor_input!r}"
             )
 
+        for name in ("actor", "critic"):
+            if not isinstance(getattr(self, name), (bool, np.bool_)):
+                raise ParameterError(
+                    f"{name} must be True or False, got {getattr(self, name)!r}"
+                )
 
 @dataclass(frozen=True)
 class JointGains:
