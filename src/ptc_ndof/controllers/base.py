@@ -101,6 +101,8 @@ def per_joint(name: str, value: Any, n: int, *, positive: bool = True,
               allow_zero: bool = False) -> np.ndarray:
     """Broadcast a scalar or length-n gain to an (n,) float array, with a clear error."""
     try:
+        if _has_text(value):
+            raise TypeError("text is not a number")
         arr = np.asarray(value, dtype=float)
     except (TypeError, ValueError) as exc:
         raise ParameterError(f"{name} must be a number or a list of {n} numbers, got {value!r}") \
@@ -122,6 +124,8 @@ def per_joint(name: str, value: Any, n: int, *, positive: bool = True,
 def positive_scalar(name: str, value: Any, unit: str = "") -> float:
     """A finite float > 0, or ParameterError naming it (text and booleans are not numbers)."""
     try:
+        if isinstance(value, (str, bytes, bool, np.bool_)):
+            raise TypeError("not a number")
         x = float(value)
     except (TypeError, ValueError) as exc:
         raise ParameterError(
@@ -130,9 +134,17 @@ def positive_scalar(name: str, value: Any, unit: str = "") -> float:
     if not (math.isfinite(x) and x > 0):
         raise ParameterError(f"{name} must be finite and > 0{(' ' + unit) if unit else ''}, "
                              f"got {value!r}")
-        if _has_text(value):
-            raise TypeError("text is not a number")
     return x
+
+
+def _has_text(value: Any) -> bool:
+    """True for a string or a (nested) sequence holding one: numpy would parse "9.9" silently."""
+    if isinstance(value, (str, bytes)):
+        return True
+    if isinstance(value, (list, tuple)):
+        return any(_has_text(v) for v in value)
+    return isinstance(value, np.ndarray) and value.dtype.kind in "SUO" and any(
+        _has_text(v) for v in value.ravel().tolist())
 
 
 def _jsonable(d: dict[str, Any]) -> dict[str, Any]:
@@ -147,15 +159,3 @@ def _jsonable(d: dict[str, Any]) -> dict[str, Any]:
         else:
             out[key] = val
     return out
-        if isinstance(value, (str, bytes, bool, np.bool_)):
-            raise TypeError("not a number")
-def _has_text(value: Any) -> bool:
-    """True for a string or a (nested) sequence holding one: numpy would parse "9.9" silently."""
-    if isinstance(value, (str, bytes)):
-        return True
-    if isinstance(value, (list, tuple)):
-        return any(_has_text(v) for v in value)
-    return isinstance(value, np.ndarray) and value.dtype.kind in "SUO" and any(
-        _has_text(v) for v in value.ravel().tolist())
-
-

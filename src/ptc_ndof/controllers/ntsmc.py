@@ -49,7 +49,6 @@ class NTSMCParams:
     dt: float = 1e-3
 
     def __post_init__(self) -> None:
-        check_backend(self.backend)
         gamma = positive_scalar("gamma", self.gamma)
         if not (1.0 < gamma < 2.0):
             raise ParameterError(

@@ -105,16 +105,16 @@ class PTCParams:
             if isinstance(value, bool) or not (isinstance(value, (int, np.integer))
                                                and value >= 1):
                 raise ParameterError(f"{name} must be an integer ≥ 1, got {value!r}")
-        if not callable(self.actor_input) and self.actor_input not in INPUT_MAPS:
-            raise ParameterError(
-                f"actor_input must be one of {INPUT_MAPS} or a callable, got {self.actor_input!r}"
-            )
-
         for name in ("actor", "critic"):
             if not isinstance(getattr(self, name), (bool, np.bool_)):
                 raise ParameterError(
                     f"{name} must be True or False, got {getattr(self, name)!r}"
                 )
+        if not callable(self.actor_input) and self.actor_input not in INPUT_MAPS:
+            raise ParameterError(
+                f"actor_input must be one of {INPUT_MAPS} or a callable, got {self.actor_input!r}"
+            )
+
 
 @dataclass(frozen=True)
 class JointGains:
