@@ -13,6 +13,7 @@ from __future__ import annotations
 __version__ = "0.1.0"
 
 from ptc_ndof import errors, metrics
+from ptc_ndof.certify import Certificate, certify
 from ptc_ndof.controllers import CONTROLLERS, Controller, make_controller
 from ptc_ndof.errors import PtcError
 from ptc_ndof.plant import Plant, PlantParams
@@ -24,6 +25,7 @@ from ptc_ndof.simulate import DivergenceGuard, simulate
 
 __all__ = [
     "CONTROLLERS",
+    "Certificate",
     "Controller",
     "DivergenceGuard",
     "Plant",
@@ -34,6 +36,7 @@ __all__ = [
     "Robot",
     "Scenario",
     "__version__",
+    "certify",
     "errors",
     "load_robot",
     "make_controller",

@@ -1,8 +1,9 @@
 """Command line: ``ptc-ndof run | compare | robots | ...``. Parsing and printing only.
 
 Each subcommand is a pair ``_add_<name>(subparsers)`` / ``_cmd_<name>(args) -> int`` listed in
-``COMMANDS``. Every :class:`~ptc_ndof.errors.PtcError` becomes a one-line message on stderr and
-exit code 2 (``--debug`` shows the traceback).
+``COMMANDS``. Every :class:`~ptc_ndof.errors.PtcError`, every argument-parsing error and every
+file-system error becomes a one-line message on stderr and exit code 2 (``--debug`` shows the
+traceback).
 """
 
 from __future__ import annotations
@@ -37,6 +38,13 @@ def _parse_value(text: str) -> Any:
     return values[0] if len(values) == 1 and "," not in text else values
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse with one-line errors: ``ptc-ndof run: error: <what> (see ptc-ndof run --help)``."""
+
+    def error(self, message: str) -> Any:  # argparse's signature is NoReturn
+        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
 def _scenario_args(p: argparse.ArgumentParser, *, controller: bool = True) -> None:
     p.add_argument("--robot", default="two-link",
                    help="shipped name, example-robot-data name, chain:N or a URDF path")
@@ -53,14 +61,22 @@ def _scenario_args(p: argparse.ArgumentParser, *, controller: bool = True) -> No
                    help="nominal masses = this × true masses")
     p.add_argument("--param", action="append", default=[], metavar="NAME=VALUE",
                    help="controller parameter override, e.g. --param k=20 (repeatable)")
+    p.add_argument("--plant", action="append", default=[], metavar="NAME=VALUE",
+                   help="true-plant option (PlantParams field), e.g. --plant noise_q=1e-3, "
+                   "--plant delay_steps=2, --plant velocity_cutoff=50, --plant torque_limit=20")
+    p.add_argument("--seed", type=int, default=0, help="seed of the sensor noise")
+    p.add_argument("--max-velocity", type=float, default=1e3,
+                   help="divergence guard: stop when any |v| exceeds this, rad/s")
+    p.add_argument("--max-error", type=float, default=1e2,
+                   help="divergence guard: stop when any |e1| exceeds this, rad")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
 
 
-def _params(items: list[str]) -> dict[str, Any]:
+def _params(items: list[str], flag: str = "--param") -> dict[str, Any]:
     out: dict[str, Any] = {}
     for item in items:
         if "=" not in item:
-            raise PtcError(f"--param expects NAME=VALUE, got {item!r}")
+            raise PtcError(f"{flag} expects NAME=VALUE, got {item!r}")
         name, value = item.split("=", 1)
         out[name.strip()] = _parse_value(value)
     return out
@@ -74,7 +90,14 @@ def _scenario(args: argparse.Namespace, controller: str | None = None) -> Any:
         robot=args.robot, controller=controller or args.controller, reference=args.reference,
         duration=args.duration, dt=args.dt, Tc=args.Tc, nominal_mass_scale=args.mass_scale,
         controller_params=_params(args.param), lock=lock,
+        plant=_params(args.plant, "--plant") or None, seed=args.seed,
     )
+
+
+def _guard(args: argparse.Namespace) -> Any:
+    from ptc_ndof.simulate import DivergenceGuard
+
+    return DivergenceGuard(max_velocity=args.max_velocity, max_error=args.max_error)
 
 
 def _fmt(value: Any) -> str:
@@ -103,6 +126,8 @@ def _add_run(sub: Any) -> None:
     _scenario_args(p)
     p.add_argument("--json", action="store_true", help="print one JSON object of metrics")
     p.add_argument("--out", default=None, help="directory to write result.npz into")
+    p.add_argument("--certify", action="store_true",
+                   help="print the Lemma 1 gain certificate estimated from the run")
 
 
 def _cmd_run(args: argparse.Namespace) -> int:
@@ -115,19 +140,30 @@ def _cmd_run(args: argparse.Namespace) -> int:
         path = result.save(Path(args.out) / f"{scenario.controller}.npz")
         if not args.json:
             print(f"saved {path}")
+    certificate = None
+    if args.certify:
+        from ptc_ndof.certify import certify
+
+        certificate = certify(result)
     if args.json:
-        print(json.dumps({k: _json_number(summary[k]) for k in JSON_KEYS}))
+        out = {k: _json_number(summary[k]) for k in JSON_KEYS}
+        if certificate is not None:
+            out["certificate"] = certificate.to_dict()
+        print(json.dumps(out))
     else:
         print(f"{scenario.robot} · {scenario.reference} · {scenario.duration:g} s · "
               f"Tc = {scenario.Tc:g} s · status {result.meta['status']}")
         print(_table({scenario.controller: summary}))
+        if certificate is not None:
+            print()
+            print(certificate)
     return 0
 
 
 def _run_reporting(scenario: Any, args: argparse.Namespace) -> Any:
     """Run with a progress bar unless --quiet; a divergence is reported, partial saved."""
     try:
-        return scenario.run(progress=None if not args.quiet else False)
+        return scenario.run(progress=None if not args.quiet else False, guard=_guard(args))
     except SimulationDiverged as exc:
         out = getattr(args, "out", None)
         if out and exc.result is not None:
@@ -194,7 +230,7 @@ COMMANDS: list[tuple[Callable[[Any], None], Callable[[argparse.Namespace], int]]
 
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser with every registered subcommand."""
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="ptc-ndof", description="PTC-RLC robust-learning control on any URDF arm")
     parser.add_argument("--debug", action="store_true", help="show tracebacks")
     sub = parser.add_subparsers(dest="command")
@@ -211,19 +247,27 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``ptc-ndof`` console script."""
     parser = build_parser()
-    args = parser.parse_args(argv)
-    if args.command is None:
-        args = parser.parse_args(["compare", *(argv or [])])
+    try:
+        args = parser.parse_args(argv)
+        if args.command is None:
+            args = parser.parse_args(["compare", *(argv or [])])
+    except SystemExit as exc:  # --help (0) or a one-line usage error (2), already printed
+        return exc.code if isinstance(exc.code, int) else 2
     try:
         return args._handlers[args.command](args)
-    except PtcError as exc:
+    except (PtcError, OSError) as exc:
         if args.debug:
             raise
-        print(f"ptc-ndof: error: {exc}", file=sys.stderr)
+        print(f"ptc-ndof: error: {_one_line(exc)}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print("ptc-ndof: interrupted", file=sys.stderr)
         return 130
+
+
+def _one_line(exc: BaseException) -> str:
+    text = " ".join(str(exc).split())
+    return text if isinstance(exc, PtcError) else f"{type(exc).__name__}: {text}"
 
 
 if __name__ == "__main__":  # pragma: no cover
