@@ -134,10 +134,30 @@ class PlantParams:
         torque saturation at the URDF effort limits."""
         return cls(amplitude=4.0, units="acceleration", saturate=True)
 
+    @classmethod
+    def for_chain(cls) -> PlantParams:
+        """Default for generated ``chain:N`` arms: 0.1 / 0.1 friction and 0.5 rad/s² × M_ii(home),
+        no saturation.
+
+        A straight chain has almost no inertia about its roll axes at home (M(home) of chain:12
+        has condition number ~5e5), so torques scaled by M_ii(home) reach the distal roll joints
+        through M⁻¹ as thousands of rad/s², and the generated effort limits (a sizing heuristic)
+        clip the computed torque until the loop diverges: with :meth:`for_arm`, PTC-RLC diverged
+        within 2 s on chain:6, chain:8 and chain:12, and CTPD on chain:8 and chain:12 (chain:3
+        is fine). Chains are for scaling studies; pass ``plant=PlantParams.for_arm()`` to
+        stress them anyway.
+        """
+        return cls(viscous=0.1, coulomb=0.1, amplitude=0.5, units="acceleration", saturate=False)
+
 
 def default_plant_params(robot: Robot) -> PlantParams:
-    """The paper's disturbance on ``two-link``, :meth:`PlantParams.for_arm` elsewhere."""
-    return PlantParams.paper() if robot.spec == "two-link" else PlantParams.for_arm()
+    """The paper's disturbance on ``two-link``, :meth:`PlantParams.for_chain` on ``chain:N``,
+    :meth:`PlantParams.for_arm` elsewhere."""
+    if robot.spec == "two-link":
+        return PlantParams.paper()
+    if robot.spec.startswith("chain:"):
+        return PlantParams.for_chain()
+    return PlantParams.for_arm()
 
 
 def with_payload(robot: Robot, mass: float) -> Robot:
