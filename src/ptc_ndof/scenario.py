@@ -19,6 +19,7 @@ import numpy as np
 from ptc_ndof.controllers import Controller, controller_class, make_controller
 from ptc_ndof.controllers.base import positive_scalar
 from ptc_ndof.errors import ParameterError, ShapeError, UnknownNameError
+from ptc_ndof.gains import default_gains
 from ptc_ndof.plant import Plant, PlantParams, default_plant_params
 from ptc_ndof.references import REFERENCES, Reference, make_reference
 from ptc_ndof.result import Result
@@ -53,7 +54,9 @@ class Scenario:
         dt: s, control period = integration step.
         Tc: s, predefined convergence time (PTC-RLC / Baseline; metrics report e1 at Tc).
         nominal_mass_scale: Nominal masses = this × true masses (the paper: 1.8).
-        controller_params: Overrides of the controller's parameter dataclass.
+        controller_params: Overrides of the controller's parameters. Unset PTC-RLC / Baseline
+            gains come from :func:`ptc_ndof.gains.default_gains` (Table 1 on two-link,
+            :func:`ptc_ndof.gains.suggest_gains` on other robots).
         plant: True-plant settings: a PlantParams, a dict of overrides of the robot's default
             (e.g. {"noise_q": 1e-3}), or None for the default (plant.default_plant_params).
         q0: Initial joint angles (None: [0.5, 0.5] on two-link, else reference(0) + 0.2 rad).
@@ -122,13 +125,18 @@ class Scenario:
         if robot is None:
             robot = load_robot(self.robot, lock=self.lock)
         nominal = robot.scaled(self.nominal_mass_scale)
-        params = dict(self.controller_params)
+        controller_class(self.controller)  # unknown name → error before any work
+        plant_params = self.plant_params(robot)
+        params = {**default_gains(robot, self.controller,
+                                  nominal_mass_scale=self.nominal_mass_scale,
+                                  plant_params=plant_params, reference=self.reference,
+                                  dt=self.dt),
+                  **self.controller_params}
         params.setdefault("dt", self.dt)
         if self.controller in _TIMED:
             params.setdefault("Tc", self.Tc)
-        controller_class(self.controller)  # unknown name → error before any work
         controller = make_controller(self.controller, nominal, **params)
-        plant = Plant(robot, self.plant_params(robot), self.dt, seed=int(self.seed))
+        plant = Plant(robot, plant_params, self.dt, seed=int(self.seed))
         reference = make_reference(self.reference, robot)
         q0, v0 = self._initial_state(robot, reference)
         return Built(robot, nominal, controller, plant, reference, q0, v0)

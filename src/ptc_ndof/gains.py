@@ -1,0 +1,280 @@
+"""Picking gains for a new robot from a bound on the lumped uncertainty.
+
+With the nominal model (M0, C0, G0) the controller commands τ = rnea0(q, v, u), so the true arm
+accelerates by q'' = ABA_true(q, v, τ + d) and the sliding variable obeys
+s' = -u_rob - (l - l̂) with the *lumped uncertainty* (rad/s², per joint)
+
+    l(q, v, u, t) = ABA_true(q, v, rnea0(q, v, u) + d(t, v)) - u
+                  = [ABA_true(q, v, rnea0(q, v, u)) - u] + M_true(q)^-1 d(t, v).
+
+:func:`uncertainty_bound` estimates δ_i ≥ |l_i| by sampling: at ``samples`` instants of the
+reference it takes the reference state (q_ref, v_ref) and ``perturbations`` random states in
+the box q_ref ± q_margin, v_ref ± v_margin, uses u = a_ref, and adds to the model part the
+worst case of the disturbance, Σ_j |M_true^-1(q)|_ij d̄_j with
+d̄_j = s_j (b_v |v_j| + b_c + A) (the plant's friction and disturbance amplitudes, already in
+N·m, see :mod:`ptc_ndof.plant`). The true model is the robot with the plant's payload;
+the nominal one is ``robot.scaled(nominal_mass_scale)``. It is an estimate along the task
+(a sampled maximum), not a global bound.
+
+:func:`suggest_gains` turns δ into PTC-RLC parameters with Lemma 1's condition
+k > δ e^(λ/(2e)) (:func:`ptc_ndof.reaching.gain_threshold`), see its docstring for the recipe.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+import pinocchio as pin
+
+from ptc_ndof.errors import ParameterError
+from ptc_ndof.plant import Plant, PlantParams, default_plant_params
+from ptc_ndof.reaching import gain_threshold
+from ptc_ndof.references import Reference, RefTriple, make_reference
+from ptc_ndof.robot import Robot
+
+__all__ = [
+    "lumped_uncertainty",
+    "suggest_gains",
+    "uncertainty_bound",
+]
+
+
+def _sample_states(
+    robot: Robot, reference: Reference, duration: float, samples: int, perturbations: int,
+    q_margin: float, v_margin: float, seed: int,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Joint angles, velocities and reference accelerations, each (S, nv)."""
+    t = np.linspace(0.0, duration, samples)
+    q_ref, v_ref, a_ref = reference.sample(t)
+    rng = np.random.default_rng(seed)
+    reps = 1 + perturbations
+    angles = np.repeat(q_ref, reps, axis=0)
+    v = np.repeat(v_ref, reps, axis=0)
+    a = np.repeat(a_ref, reps, axis=0)
+    noisy = np.ones(angles.shape[0], dtype=bool)
+    noisy[::reps] = False  # the first copy of every instant is the reference state itself
+    box = rng.uniform(-1.0, 1.0, size=(2, int(noisy.sum()), robot.nv))
+    angles[noisy] += q_margin * box[0]
+    v[noisy] += v_margin * box[1]
+    if robot.is_euclidean:
+        lo, hi = robot.position_limits
+        angles = np.clip(angles, lo, hi)
+    return angles, v, a
+
+
+def lumped_uncertainty(
+    true_model: pin.Model, nominal_model: pin.Model, q: np.ndarray, v: np.ndarray,
+    u: np.ndarray,
+) -> np.ndarray:
+    """Model part of l: ABA_true(q, v, rnea0(q, v, u)) - u, rad/s² (nv,).
+
+    Args:
+        true_model: The plant's model (true masses, payload included).
+        nominal_model: The controller's model.
+        q: (nq,) configuration. v: (nv,) velocity. u: (nv,) commanded acceleration.
+    """
+    tau = pin.rnea(nominal_model, nominal_model.createData(), q, v, u)
+    return pin.aba(true_model, true_model.createData(), q, v, tau) - u
+
+
+def uncertainty_bound(
+    robot: Robot,
+    nominal_mass_scale: float = 1.8,
+    plant_params: PlantParams | None = None,
+    reference: str | Reference | Callable[[float], RefTriple] = "sine",
+    *,
+    duration: float = 2.0 * math.pi,
+    samples: int = 100,
+    perturbations: int = 4,
+    q_margin: float = 0.2,
+    v_margin: float = 0.5,
+    seed: int = 0,
+    disturbance: str = "sampled",
+    parts: bool = False,
+) -> np.ndarray | tuple[np.ndarray, np.ndarray]:
+    """Per-joint estimate δ_i of max |l_i| along a reference (see the module docstring).
+
+    Args:
+        robot: The true robot (as loaded; the plant's payload is added here).
+        nominal_mass_scale: Nominal masses = this × true masses.
+        plant_params: Friction / disturbance / payload (None: the robot's default plant).
+        reference: Name, Reference or callable (as for :func:`~ptc_ndof.make_reference`).
+        duration: s, the reference is sampled on [0, duration] (default one period of the
+            1 rad/s default sine).
+        samples: Number of instants.
+        perturbations: Random states per instant in the box q_ref ± q_margin,
+            v_ref ± v_margin (joint angles clipped to the position limits).
+        q_margin: rad, position margin (default 0.2: the default initial offset).
+        v_margin: rad/s, velocity margin.
+        seed: Seed of the random perturbations.
+        parts: Also return the two parts separately.
+
+    Returns:
+        δ (nv,) in rad/s², or with ``parts`` the pair (model part, disturbance part), each the
+        per-joint maximum over samples (δ ≤ their sum; δ is the maximum of the sum).
+
+    Raises:
+        ParameterError: for non-positive sample counts, durations or negative margins.
+    """
+    if samples < 1 or perturbations < 0 or not duration > 0:
+        raise ParameterError(
+            f"need samples ≥ 1, perturbations ≥ 0 and duration > 0, got {samples}, "
+            f"{perturbations}, {duration}"
+        )
+    if q_margin < 0 or v_margin < 0:
+        raise ParameterError(f"margins must be ≥ 0, got q {q_margin}, v {v_margin}")
+    params = plant_params or default_plant_params(robot)
+    plant = Plant(robot, params, dt=1e-3)  # only for the true model and the scaled d̄
+    true_model = plant.model
+    nominal_model = robot.scaled(nominal_mass_scale).model
+    ref = make_reference(reference, robot)
+    angles, v, u = _sample_states(robot, ref, duration, samples, perturbations, q_margin,
+                                  v_margin, seed)
+    q = angles if robot.is_euclidean else robot.angles_to_q(angles)
+    data_true, data_nom = true_model.createData(), nominal_model.createData()
+    model_part = np.zeros(robot.nv)
+    dist_part = np.zeros(robot.nv)
+    total = np.zeros(robot.nv)
+    times = np.repeat(np.linspace(0.0, duration, samples), 1 + perturbations)
+    for ti, qi, vi, ui in zip(times, q, v, u, strict=True):
+        tau = pin.rnea(nominal_model, data_nom, qi, vi, ui)
+        l_model = np.abs(pin.aba(true_model, data_true, qi, vi, tau) - ui)
+        minv = pin.computeMinverse(true_model, data_true, qi)
+        minv = np.triu(minv) + np.triu(minv, 1).T
+        if disturbance == "worst":
+            d_bar = plant.viscous * np.abs(vi) + plant.coulomb + plant.amplitude
+            l_dist = np.abs(minv) @ d_bar
+        else:
+            l_dist = np.abs(minv @ plant.disturbance(float(ti), vi))
+        np.maximum(model_part, l_model, out=model_part)
+        np.maximum(dist_part, l_dist, out=dist_part)
+        np.maximum(total, l_model + l_dist, out=total)
+    return (model_part, dist_part) if parts else total
+
+
+def actor_feature_norm(nodes: int = 5, width: float = 0.4, grid_range: float = 1.0) -> float:
+    """‖ψ(0)‖: the Actor's feature norm at zero error (1.42 for the paper's 5×5 grid, ω = 0.4).
+
+    Near the sliding manifold z ≈ 0, so l̂ = Wᵀψ(0) and the Actor acts as an integrator of s
+    with gain η_a ‖ψ(0)‖²; it can represent at most W̄ ‖ψ(0)‖.
+    """
+    from ptc_ndof.rbf import gaussian_features, grid_centres
+
+    psi = gaussian_features(np.zeros((1, 2)), grid_centres(nodes, 2, -grid_range, grid_range),
+                            width)
+    return float(np.linalg.norm(psi))
+
+
+def suggest_gains(
+    robot: Robot,
+    nominal_mass_scale: float = 1.8,
+    plant_params: PlantParams | None = None,
+    reference: str | Reference | Callable[[float], RefTriple] = "sine",
+    *,
+    lam: float = 3.0,
+    margin: float = 1.2,
+    eps: float = 0.05,
+    dt: float = 1e-3,
+    rho: float = 0.5,
+    zeta: float = 3.0,
+    W_bar: float = 50.0,
+    actor: bool = True,
+    robust: bool | None = None,
+    **bound_kw: Any,
+) -> dict[str, Any]:
+    """PTC-RLC / Baseline parameters for ``robot`` from :func:`uncertainty_bound`.
+
+    Recipe (c = nominal_mass_scale, the factor by which the commanded acceleration reaches
+    the arm; δ from :func:`uncertainty_bound`; ψ0 = :func:`actor_feature_norm`):
+
+    1. Lemma 1: k_i = margin · δ_i e^(λ/(2e)), so the reaching law alone brings s into the
+       boundary layer |s_i| ≤ ϵ_i whatever the Actor has learnt.
+    2. Discrete boundary layer: inside |s| < ϵ the law is the linear k s / ϵ and one control
+       period multiplies s by 1 - c dt k/ϵ. ϵ_i = max(eps, c dt k_i / rho) keeps that factor
+       ≥ 1 - rho (rho = 0.5: no sign flip per step, no chattering). The slope κ_i = k_i/ϵ_i
+       then sets the Baseline's error floor, |s| ≈ |l| / (c κ).
+    3. Actor (``actor=True``): near s = 0 the Actor is an integrator of s with gain
+       c η_a ψ0², so s'' + c κ s' + c η_a ψ0² s = -l'. η_a = (c κ_min / (2 ζ))² / (c ψ0²)
+       gives that loop the damping ratio ζ (3: overdamped); larger η_a tracks a faster l.
+    4. Weight bound: W̄_i = max(W_bar, 2 δ_i / ψ0), so the Actor can represent the whole l.
+
+    Args:
+        robot: The true robot. nominal_mass_scale, plant_params, reference: as for
+            :func:`uncertainty_bound` (extra keywords ``bound_kw`` go there too).
+        lam: λ of the reaching law. margin: safety factor on Lemma 1's threshold.
+        eps: rad/s, smallest boundary layer. dt: s, control period.
+        rho: Largest per-step contraction c dt k/ϵ of the boundary layer (0 < rho ≤ 1).
+        zeta: Damping ratio of the Actor loop. W_bar: smallest weight bound.
+        actor: False returns Baseline gains (no eta_a / W_bar).
+
+    Returns:
+        Keyword arguments for :class:`~ptc_ndof.controllers.PTCParams` (``k``, ``eps`` and
+        ``W_bar`` as (n,) arrays; ``lam``, ``eta_a`` scalars), plus ``"delta"``: the bound δ
+        (pop it before passing the dict on, or use ``Scenario.with_params(**gains)``, which
+        ignores nothing: pop it).
+
+    Raises:
+        ParameterError: for impossible recipe constants.
+    """
+    if not (0 < rho <= 1 and zeta > 0 and margin >= 1 and eps > 0 and dt > 0 and lam > 0):
+        raise ParameterError(
+            f"need 0 < rho ≤ 1, zeta > 0, margin ≥ 1, eps > 0, dt > 0, lam > 0; got rho={rho}, "
+            f"zeta={zeta}, margin={margin}, eps={eps}, dt={dt}, lam={lam}"
+        )
+    delta = np.asarray(uncertainty_bound(robot, nominal_mass_scale, plant_params, reference,
+                                         **bound_kw))
+    c = float(nominal_mass_scale)
+    k_lemma1 = margin * gain_threshold(delta, lam)
+    if (not actor) if robust is None else robust:
+        k = k_lemma1
+        eps_i = np.maximum(eps, c * dt * k / rho)
+    else:
+        k = np.minimum(k_lemma1, rho * eps / (c * dt))
+        eps_i = np.full(robot.nv, float(eps))
+    gains: dict[str, Any] = {"k": k, "eps": eps_i, "lam": float(lam), "delta": delta}
+    if actor:
+        psi0 = actor_feature_norm()
+        kappa = float(np.min(k / eps_i))
+        gains["eta_a"] = float((c * kappa / (2.0 * zeta)) ** 2 / (c * psi0**2))
+        gains["W_bar"] = np.maximum(W_bar, 2.0 * delta / psi0)
+    return gains
+
+
+PAPER_GAINS_ROBOTS: tuple[str, ...] = ("two-link",)
+"""Robots whose default controller parameters are the paper's Table 1, untouched."""
+
+SUGGESTED_FOR: tuple[str, ...] = ("ptc-rlc", "baseline")
+"""Controllers whose defaults come from :func:`suggest_gains` on every other robot."""
+
+
+def default_gains(
+    robot: Robot,
+    controller: str = "ptc-rlc",
+    *,
+    nominal_mass_scale: float = 1.8,
+    plant_params: PlantParams | None = None,
+    reference: str | Reference | Callable[[float], RefTriple] = "sine",
+    dt: float = 1e-3,
+) -> dict[str, Any]:
+    """The controller parameters a :class:`~ptc_ndof.Scenario` uses unless the user overrides.
+
+    ``two-link`` keeps the paper's Table 1 ({}), as do NTSMC and CTPD everywhere. PTC-RLC on
+    any other robot gets :func:`suggest_gains` for the scenario's mass scale, plant, reference
+    and dt; Baseline gets the same k, ϵ, λ with the Actor off (the paper's comparison: one law,
+    with and without learning).
+
+    Returns:
+        Keyword overrides for the controller's Params (``{}`` = its own defaults).
+    """
+    if controller not in SUGGESTED_FOR or robot.spec in PAPER_GAINS_ROBOTS:
+        return {}
+    gains = suggest_gains(robot, nominal_mass_scale, plant_params, reference, dt=dt,
+                          actor=True)
+    gains.pop("delta")
+    if controller == "baseline":
+        gains.pop("eta_a")
+        gains.pop("W_bar")
+    return gains
