@@ -22,6 +22,7 @@ from ptc_ndof.result import Result
 from ptc_ndof.robot import Robot, load_robot
 from ptc_ndof.scenario import Scenario, run
 from ptc_ndof.simulate import DivergenceGuard, simulate
+from ptc_ndof.sweep import SweepTable, sweep
 
 __all__ = [
     "CONTROLLERS",
@@ -35,6 +36,7 @@ __all__ = [
     "Result",
     "Robot",
     "Scenario",
+    "SweepTable",
     "__version__",
     "certify",
     "errors",
@@ -44,4 +46,5 @@ __all__ = [
     "metrics",
     "run",
     "simulate",
+    "sweep",
 ]
