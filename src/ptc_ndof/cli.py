@@ -221,10 +221,246 @@ def _cmd_robots(args: argparse.Namespace) -> int:
     return 0
 
 
+SWEEP_COLUMNS = ("status", "e_at_Tc", "ss_rms", "torque_tv", "wall_time")
+
+
+def _parallel_args(p: argparse.ArgumentParser, seeds: int) -> None:
+    p.add_argument("--seeds", type=int, default=seeds,
+                   help=f"number of seeds per combination (default {seeds})")
+    p.add_argument("--jobs", type=int, default=None, help="parallel workers (default: all cores)")
+    p.add_argument("--backend", default="processes",
+                   help="processes (joblib), serial, dask or ray")
+    p.add_argument("--address", default=None,
+                   help="Dask scheduler or Ray cluster address (default: a local cluster)")
+
+
+def _sweep_progress(total: int, quiet: bool) -> tuple[Any, Any]:
+    """(callback, bar): a tqdm bar of runs on an interactive terminal, else (None, None)."""
+    import os
+
+    if quiet or os.environ.get("CI") or not sys.stderr.isatty():
+        return None, None
+    from tqdm import tqdm
+
+    bar = tqdm(total=total, unit="run", dynamic_ncols=True)
+    failed = [0]
+
+    def update(done: int, total: int, row: dict[str, Any]) -> None:
+        failed[0] += row["status"] != "complete"
+        bar.update(1)
+        if failed[0]:
+            bar.set_postfix_str(f"{failed[0]} failed")
+
+    return update, bar
+
+
+def _sweep_table(table: Any) -> str:
+    keys = ["run", *table.params, "seed", *SWEEP_COLUMNS]
+    cells = [[_fmt(row.get(k)) for k in keys] for row in table.rows]
+    widths = [max(len(k), *(len(c[i]) for c in cells)) for i, k in enumerate(keys)]
+    lines = ["  ".join(k.rjust(w) for k, w in zip(keys, widths, strict=True))]
+    lines += ["  ".join(c.rjust(w) for c, w in zip(cell, widths, strict=True)) for cell in cells]
+    return "\n".join(lines)
+
+
+def _add_sweep(sub: Any) -> None:
+    p = sub.add_parser(
+        "sweep", help="run every combination of parameter values × seeds, in parallel",
+        description="--param NAME=V1,V2,... is a grid axis (repeatable): a Scenario field "
+        "(Tc, duration, nominal_mass_scale, controller...), a controller parameter (k, eta_a) "
+        "or a plant parameter (amplitude or plant.amplitude). A failed run is a row with its "
+        "error, not the end of the sweep.")
+    _scenario_args(p)
+    _parallel_args(p, seeds=1)
+    p.add_argument("--out", default=None, help="CSV file to write (.parquet needs pyarrow)")
+    p.add_argument("--json", action="store_true", help="print the rows as one JSON array")
+
+
+def _cmd_sweep(args: argparse.Namespace) -> int:
+    from ptc_ndof.simulate import DivergenceGuard
+    from ptc_ndof.sweep import expand_grid, sweep
+
+    grid = {name: [_parse_value(v) for v in text.split(",") if v.strip()]
+            for name, text in (_grid_item(item) for item in args.param)}
+    base = _scenario(argparse.Namespace(**{**vars(args), "param": []}))
+    first = getattr(args, "seed", 0)
+    seeds = range(first, first + args.seeds)
+    guard = DivergenceGuard(max_velocity=getattr(args, "max_velocity", 1e3),
+                            max_error=getattr(args, "max_error", 1e2))
+    callback, bar = _sweep_progress(len(expand_grid(grid)) * len(seeds), args.quiet)
+    try:
+        table = sweep(base, grid, seeds=seeds, backend=args.backend, n_jobs=args.jobs,
+                      client=args.address, progress=callback, guard=guard)
+    finally:
+        if bar is not None:
+            bar.close()
+    if args.out:
+        path = table.save(args.out)
+    if args.json:
+        print(json.dumps(table.to_records()))
+        return 0
+    print(_sweep_table(table))
+    meta = table.meta
+    print(f"{len(table)} runs, {len(table.failed)} failed, {meta['elapsed']:.1f} s "
+          f"({meta['backend']}, {meta['n_jobs']} jobs)")
+    if args.out:
+        print(f"saved {path}")
+    return 0
+
+
+def _grid_item(item: str) -> tuple[str, str]:
+    if "=" not in item:
+        raise PtcError(f"--param expects NAME=V1,V2,..., got {item!r}")
+    name, text = item.split("=", 1)
+    return name.strip(), text
+
+
+def _add_study(sub: Any) -> None:
+    p = sub.add_parser("study", help="ready-made studies: tc, mismatch, disturbance (or all)",
+                       description="Run a study on the paper's two-link case (PTC-RLC and "
+                       "Baseline, sine reference) and write study_<name>.csv and .png.")
+    p.add_argument("name", help="tc, mismatch, disturbance or all")
+    p.add_argument("--out", default="studies", help="directory for the CSV and figure")
+    p.add_argument("--duration", type=float, default=50.0, help="simulated time per run, s")
+    p.add_argument("--controllers", default="ptc-rlc,baseline",
+                   help="comma-separated controller names")
+    p.add_argument("--values", default=None, help="comma-separated swept values (default: "
+                   "the study's)")
+    _parallel_args(p, seeds=3)
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+
+
+def _cmd_study(args: argparse.Namespace) -> int:
+    from ptc_ndof.studies import STUDIES, get_study, run_study, summary_lines
+
+    names = list(STUDIES) if args.name == "all" else [get_study(args.name).name]
+    values = None if args.values is None else _parse_value(args.values + ",")
+    if values is not None and (isinstance(values, str) or not values):
+        raise PtcError(f"--values expects comma-separated numbers, got {args.values!r}")
+    controllers = [c.strip() for c in args.controllers.split(",") if c.strip()]
+    for name in names:
+        callback, bar = _sweep_progress(
+            len(controllers) * len(values or get_study(name).values) * args.seeds, args.quiet)
+        try:
+            output = run_study(name, args.out, duration=args.duration, seeds=range(args.seeds),
+                               controllers=controllers, values=values, backend=args.backend,
+                               n_jobs=args.jobs, client=args.address, progress=callback)
+        finally:
+            if bar is not None:
+                bar.close()
+        print(f"study {name}: {output.study.title}")
+        print("\n".join(summary_lines(output)))
+        print(f"saved {output.csv} and {output.figure} ({output.table.meta['elapsed']:.0f} s)")
+    return 0
+
+
+FIGURE_KEYS = ("ss_rms", "e_at_Tc", "overshoot", "torque_tv", "peak_torque")
+
+
+def _add_figures(sub: Any) -> None:
+    p = sub.add_parser("figures", help="regenerate the paper's Figures 3-10 as PNG files")
+    p.add_argument("--out", default="figures", help="output directory (created)")
+    p.add_argument("--robot", default="two-link",
+                   help="two-link (the paper's arm), panda, or any robot spec")
+    p.add_argument("--all", action="store_true", help="the two-link set and the Panda set")
+    p.add_argument("--duration", type=float, default=50.0,
+                   help="simulated time of each run, s (the Tc sweep runs at most 10 s)")
+    p.add_argument("--dt", type=float, default=1e-3, help="control period, s")
+    p.add_argument("--dpi", type=int, default=110, help="resolution of the PNG files")
+    p.add_argument("--quiet", action="store_true", help="no progress bars")
+
+
+def _cmd_figures(args: argparse.Namespace) -> int:
+    from ptc_ndof import metrics
+    from ptc_ndof.figures import generate
+
+    robots = ("two-link", "panda") if args.all else (args.robot,)
+    report = generate(args.out, robots=robots, duration=args.duration, dt=args.dt,
+                      progress=False if args.quiet else None, dpi=args.dpi)
+    for path in report.paths:
+        print(f"wrote {path}")
+    width = max((len(k) for k in report.results), default=3) + 2
+    head = "run".ljust(width) + "".join(
+        f"{k} [{UNITS.get(k, '')}]".rjust(22) for k in FIGURE_KEYS) + "  status"
+    print(head)
+    print("-" * len(head))
+    for key, result in report.results.items():
+        summary = metrics.summary(result)
+        print(key.ljust(width) + "".join(_fmt(summary[k]).rjust(22) for k in FIGURE_KEYS)
+              + f"  {result.meta.get('status', '?')}")
+    if report.interrupted:
+        print(f"ptc-ndof: interrupted: wrote {len(report.paths)} figures, skipped "
+              f"{len(report.skipped)} ({', '.join(report.skipped)})", file=sys.stderr)
+        return 130
+    return 0
+
+
+def _add_view(sub: Any) -> None:
+    p = sub.add_parser("view", help="simulate and animate the run in meshcat (live, or a "
+                       "self-contained HTML file with --html)")
+    _scenario_args(p)
+    p.set_defaults(duration=10.0)
+    p.add_argument("--html", default=None, metavar="FILE",
+                   help="write a self-contained HTML animation (plays offline) instead of "
+                   "serving it live")
+    p.add_argument("--fps", type=float, default=30.0, help="animation frames per second")
+    p.add_argument("--load", default=None, metavar="RESULT.npz",
+                   help="animate a result saved by run/compare --out instead of simulating")
+    p.add_argument("--no-ghost", action="store_true",
+                   help="do not draw the reference as a translucent ghost robot")
+    p.add_argument("--hold", type=float, default=None, metavar="SECONDS",
+                   help="live viewer: serve this long, then exit (default: until Enter on a "
+                   "terminal; without one, the animation's length, at most 60 s)")
+    p.add_argument("--zmq-url", default=None,
+                   help="draw into a running meshcat-server (e.g. tcp://127.0.0.1:6000)")
+
+
+def _cmd_view(args: argparse.Namespace) -> int:
+    import time
+
+    from ptc_ndof import viz
+    from ptc_ndof.result import Result
+
+    result = Result.load(args.load) if args.load else _run_reporting(_scenario(args), args)
+    if result.meta.get("status") == "interrupted":
+        print(f"interrupted: animating the partial run (0 … {result.t[-1]:.3g} s)",
+              file=sys.stderr)
+    if args.html:
+        path = viz.save_html(result, args.html, fps=args.fps, ghost=not args.no_ghost)
+        print(f"wrote {path} ({path.stat().st_size / 1e6:.1f} MB, self-contained: open it in "
+              "any browser, it plays offline)")
+        return 0
+    url = viz.show(result, fps=args.fps, ghost=not args.no_ghost, zmq_url=args.zmq_url,
+                   loop=True)
+    print(f"meshcat viewer: {url}", flush=True)
+    if args.zmq_url:  # the external server keeps the scene
+        return 0
+    try:
+        interactive = args.hold is None and sys.stdin is not None and sys.stdin.isatty()
+        if interactive:
+            print("open the URL in a browser; press Enter (or Ctrl-C) to stop", flush=True)
+            input()
+        else:
+            span = float(result.t[-1] - result.t[0]) if result.t.size else 0.0
+            hold = min(span, 60.0) if args.hold is None else max(args.hold, 0.0)
+            if hold > 0:
+                print(f"serving for {hold:g} s (--hold sets it; --html FILE writes a file "
+                      "instead)", flush=True)
+                time.sleep(hold)
+    except (KeyboardInterrupt, EOFError):
+        pass
+    finally:
+        viz.close_viewers()
+    return 0
+
+
+
 COMMANDS: list[tuple[Callable[[Any], None], Callable[[argparse.Namespace], int]]] = [
     (_add_run, _cmd_run),
     (_add_compare, _cmd_compare),
     (_add_robots, _cmd_robots),
+    (_add_sweep, _cmd_sweep),
+    (_add_study, _cmd_study),
 ]
 
 
