@@ -12,10 +12,11 @@ from __future__ import annotations
 
 __version__ = "0.1.0"
 
-from ptc_ndof import errors, metrics
+from ptc_ndof import errors, gains, metrics
 from ptc_ndof.certify import Certificate, certify
 from ptc_ndof.controllers import CONTROLLERS, Controller, make_controller
 from ptc_ndof.errors import PtcError
+from ptc_ndof.gains import suggest_gains, uncertainty_bound
 from ptc_ndof.plant import Plant, PlantParams
 from ptc_ndof.references import Reference, make_reference
 from ptc_ndof.result import Result
@@ -40,11 +41,14 @@ __all__ = [
     "__version__",
     "certify",
     "errors",
+    "gains",
     "load_robot",
     "make_controller",
     "make_reference",
     "metrics",
     "run",
     "simulate",
+    "suggest_gains",
     "sweep",
+    "uncertainty_bound",
 ]

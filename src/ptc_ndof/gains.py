@@ -7,17 +7,22 @@ s' = -u_rob - (l - l̂) with the *lumped uncertainty* (rad/s², per joint)
     l(q, v, u, t) = ABA_true(q, v, rnea0(q, v, u) + d(t, v)) - u
                   = [ABA_true(q, v, rnea0(q, v, u)) - u] + M_true(q)^-1 d(t, v).
 
-:func:`uncertainty_bound` estimates δ_i ≥ |l_i| by sampling: at ``samples`` instants of the
+:func:`uncertainty_bound` estimates δ_i ≥ |l_i| by sampling: at ``samples`` instants t of the
 reference it takes the reference state (q_ref, v_ref) and ``perturbations`` random states in
-the box q_ref ± q_margin, v_ref ± v_margin, uses u = a_ref, and adds to the model part the
-worst case of the disturbance, Σ_j |M_true^-1(q)|_ij d̄_j with
-d̄_j = s_j (b_v |v_j| + b_c + A) (the plant's friction and disturbance amplitudes, already in
-N·m, see :mod:`ptc_ndof.plant`). The true model is the robot with the plant's payload;
-the nominal one is ``robot.scaled(nominal_mass_scale)``. It is an estimate along the task
-(a sampled maximum), not a global bound.
+the box q_ref ± q_margin, v_ref ± v_margin, uses u = a_ref(t), and computes per joint
+
+    |ABA_true(q, v, rnea0(q, v, u)) - u|_i + |M_true(q)^-1 d(t, v)|_i
+
+with the plant's own friction and disturbance d(t, v) (N·m, :meth:`Plant.disturbance`;
+``disturbance="worst"`` replaces the second term by Σ_j |M_true^-1(q)|_ij d̄_j,
+d̄_j = s_j (b_v |v_j| + b_c + A), the worst sign pattern). δ_i is the maximum over the
+samples. The true model is the robot with the plant's payload; the nominal one is
+``robot.scaled(nominal_mass_scale)``. It is an estimate along the task (a sampled maximum),
+not a global bound.
 
 :func:`suggest_gains` turns δ into PTC-RLC parameters with Lemma 1's condition
-k > δ e^(λ/(2e)) (:func:`ptc_ndof.reaching.gain_threshold`), see its docstring for the recipe.
+k > δ e^(λ/(2e)) (:func:`ptc_ndof.reaching.gain_threshold`) and the limits of a sampled loop;
+:func:`default_gains` is what :class:`~ptc_ndof.Scenario` uses when the user sets no gain.
 """
 
 from __future__ import annotations
@@ -36,6 +41,8 @@ from ptc_ndof.references import Reference, RefTriple, make_reference
 from ptc_ndof.robot import Robot
 
 __all__ = [
+    "actor_feature_norm",
+    "default_gains",
     "lumped_uncertainty",
     "suggest_gains",
     "uncertainty_bound",
@@ -110,6 +117,8 @@ def uncertainty_bound(
         q_margin: rad, position margin (default 0.2: the default initial offset).
         v_margin: rad/s, velocity margin.
         seed: Seed of the random perturbations.
+        disturbance: "sampled" (the plant's d(t, v) at the sample) or "worst" (every term of
+            d at its bound with the worst sign, through |M^-1|).
         parts: Also return the two parts separately.
 
     Returns:
@@ -126,6 +135,8 @@ def uncertainty_bound(
         )
     if q_margin < 0 or v_margin < 0:
         raise ParameterError(f"margins must be ≥ 0, got q {q_margin}, v {v_margin}")
+    if disturbance not in ("sampled", "worst"):
+        raise ParameterError(f"disturbance must be 'sampled' or 'worst', got {disturbance!r}")
     params = plant_params or default_plant_params(robot)
     plant = Plant(robot, params, dt=1e-3)  # only for the true model and the scaled d̄
     true_model = plant.model
@@ -187,19 +198,26 @@ def suggest_gains(
 ) -> dict[str, Any]:
     """PTC-RLC / Baseline parameters for ``robot`` from :func:`uncertainty_bound`.
 
-    Recipe (c = nominal_mass_scale, the factor by which the commanded acceleration reaches
-    the arm; δ from :func:`uncertainty_bound`; ψ0 = :func:`actor_feature_norm`):
+    Recipe (c = nominal_mass_scale: a commanded acceleration reaches the arm multiplied by c;
+    δ from :func:`uncertainty_bound`; ψ0 = :func:`actor_feature_norm`):
 
-    1. Lemma 1: k_i = margin · δ_i e^(λ/(2e)), so the reaching law alone brings s into the
-       boundary layer |s_i| ≤ ϵ_i whatever the Actor has learnt.
-    2. Discrete boundary layer: inside |s| < ϵ the law is the linear k s / ϵ and one control
-       period multiplies s by 1 - c dt k/ϵ. ϵ_i = max(eps, c dt k_i / rho) keeps that factor
-       ≥ 1 - rho (rho = 0.5: no sign flip per step, no chattering). The slope κ_i = k_i/ϵ_i
-       then sets the Baseline's error floor, |s| ≈ |l| / (c κ).
-    3. Actor (``actor=True``): near s = 0 the Actor is an integrator of s with gain
+    1. Lemma 1: k_L,i = margin · δ_i e^(λ/(2e)) is the gain with which the reaching law alone
+       brings s into the boundary layer |s_i| ≤ ϵ_i, whatever the Actor has learnt.
+    2. Sampled boundary layer: inside |s| < ϵ the law is the linear k s / ϵ, and one control
+       period multiplies s by 1 - c dt k/ϵ. Keeping c dt k/ϵ ≤ rho (0.5: s never changes
+       sign in one step, no chattering) caps the slope κ = k/ϵ at rho / (c dt); that slope
+       sets the error floor of a law without learning, |s| ≈ |l| / (c κ), whatever k is.
+    3. Robust design (``robust=True``, the default without Actor): k_i = k_L,i and
+       ϵ_i = max(eps, c dt k_i / rho). Lemma 1 holds for δ, at the price of large reaching
+       torques while |s| > ϵ.
+       Learning design (the default with the Actor): ϵ_i = eps and
+       k_i = min(k_L,i, rho eps / (c dt)), the largest gain the sampled layer allows; the
+       Actor carries the rest of l, and Lemma 1 holds for the residual |l - l̂| up to
+       k_i e^(-λ/(2e)) / margin.
+    4. Actor (``actor=True``): near s = 0 the Actor is an integrator of s with gain
        c η_a ψ0², so s'' + c κ s' + c η_a ψ0² s = -l'. η_a = (c κ_min / (2 ζ))² / (c ψ0²)
-       gives that loop the damping ratio ζ (3: overdamped); larger η_a tracks a faster l.
-    4. Weight bound: W̄_i = max(W_bar, 2 δ_i / ψ0), so the Actor can represent the whole l.
+       gives that loop the damping ratio ζ (3: overdamped); a larger η_a follows a faster l.
+    5. Weight bound: W̄_i = max(W_bar, 2 δ_i / ψ0), so the Actor can represent all of l.
 
     Args:
         robot: The true robot. nominal_mass_scale, plant_params, reference: as for
@@ -209,12 +227,19 @@ def suggest_gains(
         rho: Largest per-step contraction c dt k/ϵ of the boundary layer (0 < rho ≤ 1).
         zeta: Damping ratio of the Actor loop. W_bar: smallest weight bound.
         actor: False returns Baseline gains (no eta_a / W_bar).
+        robust: Step 3's choice; None = robust without the Actor, learning with it.
 
     Returns:
         Keyword arguments for :class:`~ptc_ndof.controllers.PTCParams` (``k``, ``eps`` and
-        ``W_bar`` as (n,) arrays; ``lam``, ``eta_a`` scalars), plus ``"delta"``: the bound δ
-        (pop it before passing the dict on, or use ``Scenario.with_params(**gains)``, which
-        ignores nothing: pop it).
+        ``W_bar`` as (n,) arrays; ``lam``, ``eta_a`` scalars), plus ``"delta"``: the bound δ,
+        which is not a parameter (pop it before passing the dict to a controller or to
+        ``Scenario.with_params``).
+
+    Example::
+
+        gains = suggest_gains(load_robot("panda"))
+        delta = gains.pop("delta")
+        result = Scenario(robot="panda").with_params(**gains).run()
 
     Raises:
         ParameterError: for impossible recipe constants.
