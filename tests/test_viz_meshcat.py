@@ -110,14 +110,10 @@ def _moves(clip: dict) -> bool:
 # --------------------------------------------------------------------------- static HTML
 
 
-@pytest.mark.parametrize("robot", ["code_arm", "urdf_arm", "panda"])
-def test_save_html_is_self_contained_and_animates_every_link(robot, request, tmp_path):
-    model, visual = request.getfixturevalue(robot)
-    t, q, q_ref = _trajectory(model)
-    path = mc.save_html(model, visual, t, q, tmp_path / "sub" / "anim.html", q_ref=q_ref, fps=30)
-
-    html = path.read_text(encoding="utf-8")
-    assert path.stat().st_size > 800_000  # the three.js viewer alone is ~850 kB
+def _check_animation(html: str, model: pin.Model, visual: pin.GeometryModel | None,
+                     n_frames: int, fps: float = 30) -> None:
+    """The page is self-contained and animates every moving geometry of robot and ghost."""
+    assert len(html) > 800_000  # the three.js viewer alone is ~850 kB
     assert not re.search(r"<script[^>]*\bsrc\s*=", html, re.I)
     assert not re.search(r"<link[^>]*\bhref\s*=", html, re.I)
     assert "new MeshCat.Viewer" in html
@@ -137,9 +133,8 @@ def test_save_html_is_self_contained_and_animates_every_link(robot, request, tmp
     assert anim["options"]["play"] is True
     clips = {a["path"]: a["clip"] for a in anim["animations"]}
     assert set(clips) == {p for p in objects if "/visuals/" in p}  # one clip per geometry
-    n_frames = 31  # 1 s at 30 fps, both ends included
     for clip in clips.values():
-        assert clip["fps"] == 30
+        assert clip["fps"] == fps
         assert {tr["name"] for tr in clip["tracks"]} == {".position", ".quaternion"}
         assert all(len(tr["keys"]) == n_frames for tr in clip["tracks"])
     moving = {g.name for g in geom.geometryObjects if g.parentJoint > 0}
@@ -148,12 +143,86 @@ def test_save_html_is_self_contained_and_animates_every_link(robot, request, tmp
         assert moved == moving
 
 
+@pytest.mark.parametrize("robot", ["code_arm", "urdf_arm", "panda"])
+def test_save_html_is_self_contained_and_animates_every_link(robot, request, tmp_path):
+    model, visual = request.getfixturevalue(robot)
+    t, q, q_ref = _trajectory(model)
+    path = mc.save_html_model(model, visual, t, q, tmp_path / "sub" / "anim.html", q_ref=q_ref,
+                              fps=30)
+    assert path.stat().st_size > 800_000
+    _check_animation(path.read_text(encoding="utf-8"), model, visual, n_frames=31)  # 1 s, 30 fps
+
+
+# --------------------------------------------------------------------------- Result level
+
+
+@pytest.fixture(scope="module")
+def results() -> dict:
+    """Short closed-loop runs (PTC-RLC) on the two-link arm and the Panda."""
+    from ptc_ndof.scenario import Scenario
+
+    pytest.importorskip("example_robot_data")
+    return {robot: Scenario(robot=robot, duration=0.5).run()
+            for robot in ("two-link", "panda")}
+
+
+@pytest.mark.parametrize("robot", ["two-link", "panda"])
+def test_result_save_html_reloads_the_robot_and_animates_every_link(robot, results, tmp_path):
+    from ptc_ndof import load_robot, viz
+
+    result = results[robot]
+    path = viz.save_html(result, tmp_path / f"{robot}.html", fps=20)
+    loaded = load_robot(robot)
+    assert loaded.nq == result.q.shape[1]
+    _check_animation(path.read_text(encoding="utf-8"), loaded.model, loaded.visual_model,
+                     n_frames=10, fps=20)  # 0.5 s at 20 fps: t = 0 … 0.45 s (last sample 0.499)
+
+
+def test_result_save_html_with_explicit_robot_and_no_ghost(results, tmp_path):
+    from ptc_ndof import load_robot, viz
+
+    robot = load_robot("two-link")
+    html = viz.save_html(results["two-link"], tmp_path / "a.html", robot, ghost=False).read_text()
+    assert not any(mc.GHOST_ROOT in c.get("path", "") for c in _commands(html))
+
+
+def test_result_level_errors(results, code_arm, tmp_path):
+    from ptc_ndof import load_robot, viz
+
+    result = results["two-link"]
+    with pytest.raises(VisualizationError, match="save_html_model"):
+        viz.save_html(code_arm[0], tmp_path / "x.html")
+    with pytest.raises(VisualizationError, match="nq"):
+        viz.save_html(result, tmp_path / "x.html", load_robot("chain:3"))
+    orphan = result.truncated(10)
+    orphan.meta.pop("robot")
+    with pytest.raises(VisualizationError, match="meta"):
+        viz.save_html(orphan, tmp_path / "x.html")
+    orphan.meta["robot"] = "no-such-robot"
+    with pytest.raises(VisualizationError, match="reload"):
+        viz.save_html(orphan, tmp_path / "x.html")
+    with pytest.raises(VisualizationError, match="empty"):
+        viz.save_html(result.truncated(0), tmp_path / "x.html")
+    assert not (tmp_path / "x.html").exists()
+
+
+def test_result_show_serves_the_run(results):
+    from ptc_ndof import viz
+
+    url = viz.show(results["two-link"])
+    assert url.startswith("http://127.0.0.1:")
+    (anim,) = [c for c in _commands(mc._live_viewer.static_html()) if c["type"] == "set_animation"]
+    assert any(mc.GHOST_ROOT in a["path"] for a in anim["animations"])
+    viz.close_viewers()
+    assert mc._live_viewer is None
+
+
 def test_save_html_without_reference_and_single_sample(code_arm, tmp_path):
     model, _ = code_arm
     t, q, _ = _trajectory(model, n=5)
-    cmds = _commands(mc.save_html(model, None, t, q, tmp_path / "a.html").read_text())
+    cmds = _commands(mc.save_html_model(model, None, t, q, tmp_path / "a.html").read_text())
     assert not any(mc.GHOST_ROOT in c.get("path", "") for c in cmds)
-    cmds = _commands(mc.save_html(model, None, t[:1], q[:1], tmp_path / "b.html").read_text())
+    cmds = _commands(mc.save_html_model(model, None, t[:1], q[:1], tmp_path / "b.html").read_text())
     (anim,) = [c for c in cmds if c["type"] == "set_animation"]
     assert all(len(tr["keys"]) == 1 for a in anim["animations"] for tr in a["clip"]["tracks"])
 
@@ -214,7 +283,7 @@ def test_bad_inputs_raise_visualization_error(case, match, code_arm, tmp_path):
     elif case == "not_numeric":
         q = [["a", "b"]] * len(t)
     with pytest.raises(VisualizationError, match=match) as info:
-        mc.save_html(model, None, t, q, tmp_path / "x.html", **kwargs)
+        mc.save_html_model(model, None, t, q, tmp_path / "x.html", **kwargs)
     assert isinstance(info.value, PtcError)
     assert not (tmp_path / "x.html").exists()
 
@@ -224,7 +293,7 @@ def test_show_without_server_fails_fast(code_arm, monkeypatch):
     t, q, _ = _trajectory(model, n=11)
     monkeypatch.setattr(mc, "_PROBE_TIMEOUT_MS", 300)
     with pytest.raises(VisualizationError, match="No meshcat server"):
-        mc.show(model, None, t, q, zmq_url="tcp://127.0.0.1:1")
+        mc.show_model(model, None, t, q, zmq_url="tcp://127.0.0.1:1")
 
 
 def test_server_start_failure_is_wrapped(code_arm, monkeypatch, tmp_path):
@@ -236,7 +305,7 @@ def test_server_start_failure_is_wrapped(code_arm, monkeypatch, tmp_path):
 
     monkeypatch.setattr(mc.meshcat, "Visualizer", boom)
     with pytest.raises(VisualizationError, match="Could not start"):
-        mc.save_html(model, None, t, q, tmp_path / "x.html")
+        mc.save_html_model(model, None, t, q, tmp_path / "x.html")
 
 
 # --------------------------------------------------------------------------- live viewer
@@ -245,13 +314,13 @@ def test_server_start_failure_is_wrapped(code_arm, monkeypatch, tmp_path):
 def test_show_serves_the_animation_and_reuses_its_server(urdf_arm):
     model, visual = urdf_arm
     t, q, q_ref = _trajectory(model)
-    url = mc.show(model, visual, t, q, q_ref=q_ref, loop=True)
+    url = mc.show_model(model, visual, t, q, q_ref=q_ref, loop=True)
     assert url.startswith("http://127.0.0.1:")
     server = mc._live_viewer.window.server_proc
-    assert mc.show(model, visual, t, q) == url  # same server, scene replaced
+    assert mc.show_model(model, visual, t, q) == url  # same server, scene replaced
     assert mc._live_viewer.window.server_proc is server
     # A second client connecting by ZMQ URL draws into the same scene.
-    mc.show(model, None, t, q, q_ref=q_ref, zmq_url=mc._live_viewer.window.zmq_url)
+    mc.show_model(model, None, t, q, q_ref=q_ref, zmq_url=mc._live_viewer.window.zmq_url)
     cmds = _commands(mc._live_viewer.static_html())
     (anim,) = [c for c in cmds if c["type"] == "set_animation"]
     assert anim["options"]["repetitions"] == 1
@@ -279,12 +348,12 @@ PROBE_JS = """<script>
   console.error = (...a) => { report("console.error", a.join(" ")); error(...a); };
   window.addEventListener("error", e => report("error", e.message));
   window.addEventListener("unhandledrejection", e => report("rejection", String(e.reason)));
-  setTimeout(() => {
+  setInterval(() => {  // report repeatedly: the last report counts (slow machines)
     let meshes = 0;
     viewer.scene.traverse(o => { if (o.isMesh) meshes += 1; });
     log("PTC_STATS " + JSON.stringify({meshes, actions: viewer.animator.actions.length,
                                         duration: viewer.animator.duration}));
-  }, 1500);
+  }, 500);
 })();
 </script>
 """
@@ -297,7 +366,7 @@ def test_html_renders_in_headless_chromium(robot, request, tmp_path):
         pytest.skip("chromium not installed: apt-get install chromium to run this test")
     model, visual = request.getfixturevalue(robot)
     t, q, q_ref = _trajectory(model)
-    html = mc.save_html(model, visual, t, q, tmp_path / "anim.html", q_ref=q_ref).read_text()
+    html = mc.save_html_model(model, visual, t, q, tmp_path / "anim.html", q_ref=q_ref).read_text()
     page = tmp_path / "probe.html"
     page.write_text(html.replace("<body>", "<body>" + PROBE_JS, 1), encoding="utf-8")
     shot = tmp_path / "shot.png"
@@ -312,9 +381,9 @@ def test_html_renders_in_headless_chromium(robot, request, tmp_path):
     log = proc.stderr
     errors = [ln for ln in log.splitlines() if "PTC_JS_ERROR" in ln or "Uncaught" in ln]
     assert not errors, "\n".join(errors)
-    stats = re.search(r"PTC_STATS (\{.*?\})", log)
-    assert stats, f"page did not finish loading:\n{log[-3000:]}"
-    stats = json.loads(stats.group(1))
+    reports = re.findall(r"PTC_STATS (\{.*?\})", log)
+    assert reports, f"page did not finish loading:\n{log[-3000:]}"
+    stats = json.loads(reports[-1])
     geom = visual if visual is not None else mc._skeleton_geometry(model)
     assert stats["meshes"] == 2 * geom.ngeoms  # robot + ghost
     assert stats["actions"] == 2 * geom.ngeoms  # one animation clip per mesh
@@ -322,3 +391,35 @@ def test_html_renders_in_headless_chromium(robot, request, tmp_path):
     assert shot.exists() and shot.stat().st_size > 2000
     image = pytest.importorskip("PIL.Image").open(shot).convert("RGB")
     assert len(image.getcolors(maxcolors=1 << 20)) > 200  # robot drawn over the gradient
+
+
+# --------------------------------------------------------------------------- CLI
+
+
+def test_cli_view_writes_an_offline_html(tmp_path, capsys):
+    from ptc_ndof.cli import main
+
+    out = tmp_path / "run.html"
+    assert main(["view", "--duration", "0.3", "--html", str(out), "--fps", "10",
+                 "--quiet"]) == 0
+    assert f"wrote {out}" in capsys.readouterr().out
+    model = pin.buildModelFromUrdf(str(URDF))
+    visual = pin.buildGeomFromUrdf(model, str(URDF), pin.GeometryType.VISUAL)
+    _check_animation(out.read_text(encoding="utf-8"), model, visual, n_frames=3, fps=10)
+
+
+def test_cli_view_live_without_a_terminal_prints_the_url_and_exits(tmp_path, capsys,
+                                                                   monkeypatch):
+    import io
+
+    from ptc_ndof.cli import main
+    from ptc_ndof.scenario import Scenario
+
+    saved = Scenario(duration=0.05).run().save(tmp_path / "r.npz")
+    monkeypatch.setattr("sys.stdin", io.StringIO(""))  # not a terminal: no waiting for Enter
+    assert main(["view", "--load", str(saved)]) == 0  # serves for the 0.05 s animation
+    out = capsys.readouterr().out
+    assert re.search(r"meshcat viewer: http://127\.0\.0\.1:\d+/static/", out)
+    assert "serving for 0.049 s" in out
+    assert mc._live_viewer is None  # the server was stopped before returning
+    assert main(["view", "--load", str(saved), "--hold", "0"]) == 0

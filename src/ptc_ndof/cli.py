@@ -189,17 +189,31 @@ def _add_compare(sub: Any) -> None:
 
 def _cmd_compare(args: argparse.Namespace) -> int:
     from ptc_ndof import metrics
+    from ptc_ndof.progress import progress_bar
 
     names = [c.strip() for c in args.controllers.split(",") if c.strip()]
     rows: dict[str, dict[str, Any]] = {}
-    for name in names:
-        scenario = _scenario(args, controller=name)
-        if name not in ("ptc-rlc", "baseline"):  # --param overrides are PTC-RLC gains
-            scenario = scenario.with_params(controller_params={})
-        result = _run_reporting(scenario, args)
-        rows[name] = metrics.summary(result)
-        if args.out:
-            result.save(Path(args.out) / f"{name}.npz")
+    bar = progress_bar(len(names), False if args.quiet else None, desc="compare")
+    try:
+        for name in names:
+            if bar is not None:
+                bar.set_postfix_str(name)
+            scenario = _scenario(args, controller=name)
+            if name not in ("ptc-rlc", "baseline"):  # --param overrides are PTC-RLC gains
+                scenario = scenario.with_params(controller_params={})
+            result = _run_reporting(scenario, args)
+            rows[name] = metrics.summary(result)
+            if args.out:
+                result.save(Path(args.out) / f"{name}.npz")
+            if bar is not None:
+                bar.update(1)
+            if result.meta.get("status") == "interrupted":  # Ctrl-C: keep what ran, stop
+                print(f"interrupted during {name} at t = {result.t[-1] if result.t.size else 0:.3g}"
+                      " s; its row is the partial run", file=sys.stderr)
+                break
+    finally:
+        if bar is not None:
+            bar.close()
     if args.json:
         print(json.dumps({n: {k: _json_number(r[k]) for k in JSON_KEYS} for n, r in rows.items()}))
     else:
@@ -354,12 +368,114 @@ def _cmd_study(args: argparse.Namespace) -> int:
     return 0
 
 
+FIGURE_KEYS = ("ss_rms", "e_at_Tc", "overshoot", "torque_tv", "peak_torque")
+
+
+def _add_figures(sub: Any) -> None:
+    p = sub.add_parser("figures", help="regenerate the paper's Figures 3-10 as PNG files")
+    p.add_argument("--out", default="figures", help="output directory (created)")
+    p.add_argument("--robot", default="two-link",
+                   help="two-link (the paper's arm), panda, or any robot spec")
+    p.add_argument("--all", action="store_true", help="the two-link set and the Panda set")
+    p.add_argument("--duration", type=float, default=50.0,
+                   help="simulated time of each run, s (the Tc sweep runs at most 10 s)")
+    p.add_argument("--dt", type=float, default=1e-3, help="control period, s")
+    p.add_argument("--dpi", type=int, default=110, help="resolution of the PNG files")
+    p.add_argument("--quiet", action="store_true", help="no progress bars")
+
+
+def _cmd_figures(args: argparse.Namespace) -> int:
+    from ptc_ndof import metrics
+    from ptc_ndof.figures import generate
+
+    robots = ("two-link", "panda") if args.all else (args.robot,)
+    report = generate(args.out, robots=robots, duration=args.duration, dt=args.dt,
+                      progress=False if args.quiet else None, dpi=args.dpi)
+    for path in report.paths:
+        print(f"wrote {path}")
+    width = max((len(k) for k in report.results), default=3) + 2
+    head = "run".ljust(width) + "".join(
+        f"{k} [{UNITS.get(k, '')}]".rjust(22) for k in FIGURE_KEYS) + "  status"
+    print(head)
+    print("-" * len(head))
+    for key, result in report.results.items():
+        summary = metrics.summary(result)
+        print(key.ljust(width) + "".join(_fmt(summary[k]).rjust(22) for k in FIGURE_KEYS)
+              + f"  {result.meta.get('status', '?')}")
+    if report.interrupted:
+        print(f"ptc-ndof: interrupted: wrote {len(report.paths)} figures, skipped "
+              f"{len(report.skipped)} ({', '.join(report.skipped)})", file=sys.stderr)
+        return 130
+    return 0
+
+
+def _add_view(sub: Any) -> None:
+    p = sub.add_parser("view", help="simulate and animate the run in meshcat (live, or a "
+                       "self-contained HTML file with --html)")
+    _scenario_args(p)
+    p.set_defaults(duration=10.0)
+    p.add_argument("--html", default=None, metavar="FILE",
+                   help="write a self-contained HTML animation (plays offline) instead of "
+                   "serving it live")
+    p.add_argument("--fps", type=float, default=30.0, help="animation frames per second")
+    p.add_argument("--load", default=None, metavar="RESULT.npz",
+                   help="animate a result saved by run/compare --out instead of simulating")
+    p.add_argument("--no-ghost", action="store_true",
+                   help="do not draw the reference as a translucent ghost robot")
+    p.add_argument("--hold", type=float, default=None, metavar="SECONDS",
+                   help="live viewer: serve this long, then exit (default: until Enter on a "
+                   "terminal; without one, the animation's length, at most 60 s)")
+    p.add_argument("--zmq-url", default=None,
+                   help="draw into a running meshcat-server (e.g. tcp://127.0.0.1:6000)")
+
+
+def _cmd_view(args: argparse.Namespace) -> int:
+    import time
+
+    from ptc_ndof import viz
+    from ptc_ndof.result import Result
+
+    result = Result.load(args.load) if args.load else _run_reporting(_scenario(args), args)
+    if result.meta.get("status") == "interrupted":
+        print(f"interrupted: animating the partial run (0 … {result.t[-1]:.3g} s)",
+              file=sys.stderr)
+    if args.html:
+        path = viz.save_html(result, args.html, fps=args.fps, ghost=not args.no_ghost)
+        print(f"wrote {path} ({path.stat().st_size / 1e6:.1f} MB, self-contained: open it in "
+              "any browser, it plays offline)")
+        return 0
+    url = viz.show(result, fps=args.fps, ghost=not args.no_ghost, zmq_url=args.zmq_url,
+                   loop=True)
+    print(f"meshcat viewer: {url}", flush=True)
+    if args.zmq_url:  # the external server keeps the scene
+        return 0
+    try:
+        interactive = args.hold is None and sys.stdin is not None and sys.stdin.isatty()
+        if interactive:
+            print("open the URL in a browser; press Enter (or Ctrl-C) to stop", flush=True)
+            input()
+        else:
+            span = float(result.t[-1] - result.t[0]) if result.t.size else 0.0
+            hold = min(span, 60.0) if args.hold is None else max(args.hold, 0.0)
+            if hold > 0:
+                print(f"serving for {hold:g} s (--hold sets it; --html FILE writes a file "
+                      "instead)", flush=True)
+                time.sleep(hold)
+    except (KeyboardInterrupt, EOFError):
+        pass
+    finally:
+        viz.close_viewers()
+    return 0
+
+
 COMMANDS: list[tuple[Callable[[Any], None], Callable[[argparse.Namespace], int]]] = [
     (_add_run, _cmd_run),
     (_add_compare, _cmd_compare),
     (_add_robots, _cmd_robots),
     (_add_sweep, _cmd_sweep),
     (_add_study, _cmd_study),
+    (_add_figures, _cmd_figures),
+    (_add_view, _cmd_view),
 ]
 
 

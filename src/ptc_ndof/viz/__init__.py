@@ -1,22 +1,67 @@
-"""Visualisation helpers.
+"""Visualisation: matplotlib figures (:mod:`ptc_ndof.viz.plots`) and meshcat animations
+(:mod:`ptc_ndof.viz.meshcat`).
 
-meshcat (and its ZMQ / tornado stack) is imported only when a viewer function is called, so
-``import ptc_ndof`` stays fast. See :mod:`ptc_ndof.viz.meshcat` for the implementation.
+Neither matplotlib nor meshcat (and its ZMQ / tornado stack) is imported until a function is
+called, so ``import ptc_ndof`` and ``import ptc_ndof.viz`` stay fast.
+
+- ``save_html(result, path)`` / ``show(result)``: animate a simulation :class:`Result`
+  (robot reloaded from ``result.meta`` unless given, reference drawn as a ghost).
+- ``save_html_model(model, visual_model, t, q, path)`` / ``show_model(...)``: the same for
+  any Pinocchio model and trajectory arrays.
+- ``plot_result(result)`` and the paper's figures: ``plot_tracking``, ``plot_error_norm``,
+  ``plot_torques``, ``plot_joint_error``, ``plot_tc_sweep``.
 """
 
 from __future__ import annotations
 
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
     import numpy as np
     import pinocchio as pin
+    from matplotlib.figure import Figure
 
-__all__ = ["close_viewers", "save_html", "show"]
+    from ptc_ndof.result import Result
+    from ptc_ndof.robot import Robot
+
+__all__ = [
+    "close_viewers",
+    "plot_error_norm",
+    "plot_joint_error",
+    "plot_result",
+    "plot_tc_sweep",
+    "plot_torques",
+    "plot_tracking",
+    "save_html",
+    "save_html_model",
+    "show",
+    "show_model",
+]
+
+_PLOTS = ("plot_error_norm", "plot_joint_error", "plot_tc_sweep", "plot_torques",
+          "plot_tracking")
 
 
-def save_html(
+def save_html(result: Result, path: str | Path, robot: Robot | None = None, *,
+              fps: float = 30.0, ghost: bool = True, collision: bool = False,
+              loop: bool = True) -> Path:
+    """Write a self-contained HTML animation of a run; see :func:`.meshcat.save_html`."""
+    from ptc_ndof.viz import meshcat as _mc
+
+    return _mc.save_html(result, path, robot, fps=fps, ghost=ghost, collision=collision,
+                         loop=loop)
+
+
+def show(result: Result, robot: Robot | None = None, *, fps: float = 30.0, ghost: bool = True,
+         zmq_url: str | None = None, loop: bool = False) -> str:
+    """Play a run in a live meshcat viewer, return the URL; see :func:`.meshcat.show`."""
+    from ptc_ndof.viz import meshcat as _mc
+
+    return _mc.show(result, robot, fps=fps, ghost=ghost, zmq_url=zmq_url, loop=loop)
+
+
+def save_html_model(
     model: pin.Model,
     visual_model: pin.GeometryModel | None,
     t: np.ndarray,
@@ -28,16 +73,16 @@ def save_html(
     collision_model: pin.GeometryModel | None = None,
     loop: bool = True,
 ) -> Path:
-    """Write a self-contained HTML animation; see :func:`ptc_ndof.viz.meshcat.save_html`."""
+    """Write a self-contained HTML animation; see :func:`ptc_ndof.viz.meshcat.save_html_model`."""
     from ptc_ndof.viz import meshcat as _mc
 
-    return _mc.save_html(
+    return _mc.save_html_model(
         model, visual_model, t, q, path,
         q_ref=q_ref, fps=fps, collision_model=collision_model, loop=loop,
     )
 
 
-def show(
+def show_model(
     model: pin.Model,
     visual_model: pin.GeometryModel | None,
     t: np.ndarray,
@@ -48,10 +93,10 @@ def show(
     zmq_url: str | None = None,
     loop: bool = False,
 ) -> str:
-    """Play the motion in a live meshcat viewer; see :func:`ptc_ndof.viz.meshcat.show`."""
+    """Play the motion in a live meshcat viewer; see :func:`ptc_ndof.viz.meshcat.show_model`."""
     from ptc_ndof.viz import meshcat as _mc
 
-    return _mc.show(
+    return _mc.show_model(
         model, visual_model, t, q, q_ref=q_ref, fps=fps, zmq_url=zmq_url, loop=loop,
     )
 
@@ -63,3 +108,19 @@ def close_viewers() -> None:
     module = sys.modules.get("ptc_ndof.viz.meshcat")
     if module is not None:
         module.close_viewers()
+
+
+def plot_result(result: Result, path: str | Path | None = None, *, dpi: int = 110) -> Figure:
+    """Quick look at one run; see :func:`ptc_ndof.viz.plots.plot_result`."""
+    from ptc_ndof.viz import plots as _plots
+
+    return _plots.plot_result(result, path, dpi=dpi)
+
+
+def __getattr__(name: str) -> Any:
+    """The paper-figure functions of :mod:`ptc_ndof.viz.plots`, imported on first use."""
+    if name in _PLOTS:
+        from ptc_ndof.viz import plots as _plots
+
+        return getattr(_plots, name)
+    raise AttributeError(f"module 'ptc_ndof.viz' has no attribute {name!r}")

@@ -5,6 +5,13 @@ keyframe animation; open the returned URL in a browser while the Python process 
 animation also plays when the browser connects later). Static viewing (:func:`save_html`) records
 the same scene into one HTML file with the three.js viewer, meshes and keyframes inlined, which
 plays offline in any browser. A reference trajectory is drawn as a translucent "ghost" robot.
+
+Two levels:
+
+- :func:`save_html` / :func:`show` take a :class:`~ptc_ndof.result.Result` (the robot is
+  reloaded from ``result.meta["robot"]`` unless given; the reference is the ghost).
+- :func:`save_html_model` / :func:`show_model` take a Pinocchio model, its visual geometry and
+  arrays ``t`` (T,), ``q`` (T, nq), for trajectories that do not come from a simulation.
 """
 
 from __future__ import annotations
@@ -13,7 +20,7 @@ import contextlib
 import io
 from collections.abc import Callable, Iterator
 from pathlib import Path
-from typing import TypeVar
+from typing import TYPE_CHECKING, TypeVar
 
 import coal
 import meshcat
@@ -25,7 +32,21 @@ from pinocchio.visualize import MeshcatVisualizer
 
 from ptc_ndof.errors import VisualizationError
 
-__all__ = ["GHOST_RGBA", "GHOST_ROOT", "ROBOT_ROOT", "close_viewers", "save_html", "show"]
+if TYPE_CHECKING:
+    from ptc_ndof.result import Result
+    from ptc_ndof.robot import Robot
+
+__all__ = [
+    "GHOST_RGBA",
+    "GHOST_ROOT",
+    "ROBOT_ROOT",
+    "close_viewers",
+    "result_robot",
+    "save_html",
+    "save_html_model",
+    "show",
+    "show_model",
+]
 
 ROBOT_ROOT = "robot"
 """Meshcat node (under ``/meshcat``) holding the robot."""
@@ -46,7 +67,7 @@ _T = TypeVar("_T")
 _live_viewer: meshcat.Visualizer | None = None
 
 
-def save_html(
+def save_html_model(
     model: pin.Model,
     visual_model: pin.GeometryModel | None,
     t: np.ndarray,
@@ -92,7 +113,7 @@ def save_html(
     return out
 
 
-def show(
+def show_model(
     model: pin.Model,
     visual_model: pin.GeometryModel | None,
     t: np.ndarray,
@@ -136,8 +157,125 @@ def show(
             _close_viewer(vis)  # the external server keeps the scene; drop our socket
 
 
+def save_html(
+    result: Result,
+    path: str | Path,
+    robot: Robot | None = None,
+    *,
+    fps: float = 30.0,
+    ghost: bool = True,
+    collision: bool = False,
+    loop: bool = True,
+) -> Path:
+    """Write a self-contained HTML animation of a simulation run (plays offline).
+
+    Args:
+        result: The run; ``result.q`` (T, nq) is animated.
+        path: Output file (parent directories are created).
+        robot: The robot that was simulated; None reloads it from ``result.meta``
+            (see :func:`result_robot`).
+        fps: Frames per second of simulated time in the animation.
+        ghost: Draw the reference ``result.q_ref`` as a translucent ghost robot.
+        collision: Include the collision geometry (hidden by default in the viewer).
+        loop: Repeat the animation (True) or play it once and hold the last frame.
+
+    Returns:
+        The path of the written file.
+
+    Raises:
+        VisualizationError: Not a Result, the robot cannot be reloaded or does not match the
+            run, or meshcat could not start.
+    """
+    robot = result_robot(result, robot)
+    t, q, q_ref = _result_arrays(result, robot, ghost)
+    return save_html_model(
+        robot.model, robot.visual_model, t, q, path, q_ref=q_ref, fps=fps, loop=loop,
+        collision_model=robot.collision_model if collision else None,
+    )
+
+
+def show(
+    result: Result,
+    robot: Robot | None = None,
+    *,
+    fps: float = 30.0,
+    ghost: bool = True,
+    zmq_url: str | None = None,
+    loop: bool = False,
+) -> str:
+    """Play a simulation run in a live meshcat viewer and return its URL (no browser opened).
+
+    The server started here lives until :func:`close_viewers` or interpreter exit.
+
+    Args:
+        result: The run; ``result.q`` (T, nq) is animated.
+        robot: The robot that was simulated; None reloads it from ``result.meta``.
+        fps: Frames per second of simulated time in the animation.
+        ghost: Draw the reference ``result.q_ref`` as a translucent ghost robot.
+        zmq_url: ZMQ address of a running ``meshcat-server``; None starts one on localhost.
+        loop: Repeat the animation instead of playing it once.
+
+    Raises:
+        VisualizationError: As :func:`save_html`, or the server could not be reached.
+    """
+    robot = result_robot(result, robot)
+    t, q, q_ref = _result_arrays(result, robot, ghost)
+    return show_model(robot.model, robot.visual_model, t, q, q_ref=q_ref, fps=fps,
+                      zmq_url=zmq_url, loop=loop)
+
+
+def result_robot(result: Result, robot: Robot | None = None) -> Robot:
+    """The robot a Result was simulated on: ``robot`` if given, else reloaded from its meta.
+
+    The spec ``result.meta["robot"]`` is loaded with :func:`ptc_ndof.load_robot`; joints not
+    in ``result.meta["joint_names"]`` (e.g. the Panda's fingers) are locked at home, so the
+    reloaded model matches the run.
+
+    Raises:
+        VisualizationError: ``result`` is not a Result, names no robot, the robot cannot be
+            loaded, or its configuration size differs from ``result.q``.
+    """
+    from ptc_ndof.errors import PtcError
+    from ptc_ndof.result import Result
+    from ptc_ndof.robot import load_robot
+
+    if not isinstance(result, Result):
+        hint = (" (for a model and arrays use save_html_model / show_model)"
+                if isinstance(result, pin.Model) else "")
+        raise VisualizationError(f"expected a ptc_ndof Result, got {type(result).__name__}{hint}")
+    if robot is None:
+        spec = result.meta.get("robot")
+        if not isinstance(spec, str) or not spec:
+            raise VisualizationError(
+                "the Result does not say which robot it ran on (meta['robot'] is missing); "
+                "pass robot=ptc_ndof.load_robot(...)")
+        try:
+            names = result.meta.get("joint_names")
+            robot = load_robot(spec, lock=[] if names else None)
+            extra = [j for j in robot.joint_names if names and j not in names]
+            if extra:
+                robot = robot.locked(extra)
+        except PtcError as exc:
+            raise VisualizationError(
+                f"cannot reload the robot {spec!r} of this Result: {exc}; pass robot=...") from exc
+    if result.q.ndim != 2 or result.q.shape[1] != robot.nq:
+        raise VisualizationError(
+            f"the Result's q has shape {result.q.shape} but the robot {robot.name!r} has "
+            f"nq = {robot.nq}; pass the robot that was simulated (robot=...)")
+    return robot
+
+
+def _result_arrays(result: Result, robot: Robot, ghost: bool
+                   ) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
+    """(t, q, q_ref as configurations or None) of a Result."""
+    if result.t.size == 0:
+        raise VisualizationError("the Result is empty (0 samples); nothing to animate")
+    q_ref = robot.angles_to_q(result.q_ref) if ghost else None
+    return result.t, result.q, q_ref
+
+
 def close_viewers() -> None:
-    """Stop the meshcat server started by :func:`show`, if any."""
+    """Stop the meshcat server started by :func:`show` / :func:`show_model`, if any."""
     global _live_viewer
     if _live_viewer is not None:
         _close_viewer(_live_viewer)
