@@ -140,36 +140,54 @@ def certify(result: Result, *, t_start: float | None = None, average: int = 1,
             is too short, or ``t_start``/``average`` are impossible.
     """
     gains = _gains(result, params)
-    n = result.n
-    if isinstance(average, bool) or not (isinstance(average, (int, np.integer)) and average >= 1):
-        raise ParameterError(f"average must be an integer ≥ 1 step, got {average!r}")
-    T = result.t.size
-    if T < average + 2:
-        raise ParameterError(
-            f"the run has {T} samples; certify needs at least {average + 2} (a longer run)"
-        )
-    dt = result.dt
-    s = result.s
-    u_rob = reaching_law(s, gains["k"], gains["lam"], gains["mu"], gains["eps"])
-    m = int(average)
-    s_dot = (s[m:] - s[:-m]) / (m * dt)
-    kernel = np.ones(m) / m
-    u_mean = (u_rob[: T - m] if m == 1 else
-              np.stack([np.convolve(u_rob[:, i], kernel, mode="valid")[: T - m]
-                        for i in range(n)], axis=1))
-    residual = np.abs(-s_dot - u_mean)  # |l - l̂| at t_k, k = 0 .. T - m - 1
-    t = result.t[: T - m]
+    t, residual = _residual(result, gains, average)
+    residual = np.abs(residual)
     mask = _window(t, t_start)
     lam = gains["lam"]
     delta = np.max(residual[mask], axis=0)
+    n = result.n
     return Certificate(
         controller=gains["controller"],
         joint_names=list(result.meta.get("joint_names") or [f"joint{i}" for i in range(n)]),
-        window=(float(t[mask][0]), float(t[mask][-1])), samples=int(mask.sum()), average=m,
+        window=(float(t[mask][0]), float(t[mask][-1])), samples=int(mask.sum()),
+        average=int(average),
         k=gains["k"], lam=lam, chi=chi(lam, gains["mu"]), delta=delta,
         delta_run=np.max(residual, axis=0), threshold=gain_threshold(delta, lam),
         status=str(result.meta.get("status", "complete")),
     )
+
+
+def uncertainty_residual(result: Result, *, average: int = 1,
+                         params: dict[str, Any] | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """The residual uncertainty l - l̂ = -s' - u_rob reconstructed at every logged step.
+
+    Args:
+        result: A run of ``ptc-rlc`` or ``baseline``.
+        average: Steps m of the forward difference (see :func:`certify`).
+        params: Gains instead of ``result.meta["params"]``.
+
+    Returns:
+        (t, l - l̂): times (T - m,) s and the signed residual (T - m, n), rad/s².
+    """
+    return _residual(result, _gains(result, params), average)
+
+
+def _residual(result: Result, gains: dict[str, Any], average: int
+              ) -> tuple[np.ndarray, np.ndarray]:
+    if isinstance(average, bool) or not (isinstance(average, (int, np.integer)) and average >= 1):
+        raise ParameterError(f"average must be an integer ≥ 1 step, got {average!r}")
+    T, m = result.t.size, int(average)
+    if T < m + 2:
+        raise ParameterError(
+            f"the run has {T} samples; certify needs at least {m + 2} (a longer run)"
+        )
+    s = result.s
+    u_rob = reaching_law(s, gains["k"], gains["lam"], gains["mu"], gains["eps"])
+    s_dot = (s[m:] - s[:-m]) / (m * result.dt)
+    if m > 1:  # mean of u_rob over the m steps each difference spans
+        csum = np.cumsum(np.vstack([np.zeros((1, result.n)), u_rob]), axis=0)
+        u_rob = (csum[m:] - csum[:-m]) / m
+    return result.t[: T - m], -s_dot - u_rob[: T - m]
 
 
 def _gains(result: Result, params: dict[str, Any] | None) -> dict[str, Any]:

@@ -12,11 +12,12 @@ import argparse
 import json
 import math
 import sys
+import warnings
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-from ptc_ndof.errors import PtcError, SimulationDiverged
+from ptc_ndof.errors import ParameterError, PtcError, SimulationDiverged, TrajectoryError
 
 JSON_KEYS = ("ss_rms", "ss_max", "e_at_Tc", "settle_time", "overshoot", "torque_tv",
              "chatter_index", "peak_torque", "us_per_step")
@@ -53,7 +54,10 @@ def _scenario_args(p: argparse.ArgumentParser, *, controller: bool = True) -> No
     if controller:
         p.add_argument("--controller", default="ptc-rlc",
                        help="ptc-rlc, baseline, ntsmc or ctpd")
-    p.add_argument("--reference", default="sine", help="sine, high-frequency, step, min-jerk")
+    p.add_argument("--reference", default="sine", help="sine, high-frequency, step, min-jerk, "
+                   "or FILE.py:NAME / MODULE:NAME, a callable f(t) -> (q_ref, v_ref, a_ref)")
+    p.add_argument("--q0", default=None, help="initial joint angles, comma-separated, rad")
+    p.add_argument("--v0", default=None, help="initial joint velocities, comma-separated, rad/s")
     p.add_argument("--duration", type=float, default=50.0, help="simulated time, s")
     p.add_argument("--dt", type=float, default=1e-3, help="control period, s")
     p.add_argument("--Tc", type=float, default=4.5, help="predefined convergence time, s")
@@ -87,11 +91,53 @@ def _scenario(args: argparse.Namespace, controller: str | None = None) -> Any:
 
     lock = None if args.lock is None else tuple(j for j in args.lock.split(",") if j)
     return Scenario(
-        robot=args.robot, controller=controller or args.controller, reference=args.reference,
-        duration=args.duration, dt=args.dt, Tc=args.Tc, nominal_mass_scale=args.mass_scale,
-        controller_params=_params(args.param), lock=lock,
+        robot=args.robot, controller=controller or args.controller,
+        reference=_reference(args.reference), duration=args.duration, dt=args.dt, Tc=args.Tc,
+        nominal_mass_scale=args.mass_scale, controller_params=_params(args.param), lock=lock,
         plant=_params(args.plant, "--plant") or None, seed=args.seed,
+        q0=_numbers("--q0", args.q0), v0=_numbers("--v0", args.v0),
     )
+
+
+def _numbers(flag: str, text: str | None) -> tuple[float, ...] | None:
+    """'0.5,0.5' → (0.5, 0.5); None stays None (the scenario's default)."""
+    if text is None:
+        return None
+    try:
+        return tuple(float(x) for x in text.split(","))
+    except ValueError:
+        raise ParameterError(f"{flag} expects comma-separated numbers, got {text!r}") from None
+
+
+def _reference(text: str) -> Any:
+    """A reference name, or the callable named by FILE.py:NAME or MODULE:NAME."""
+    from ptc_ndof.references import REFERENCES
+
+    if text in REFERENCES or ":" not in text:
+        return text  # Scenario reports unknown names with the list of known ones
+    where, _, name = text.rpartition(":")
+    try:
+        if where.endswith(".py"):
+            import importlib.util
+
+            spec = importlib.util.spec_from_file_location("_ptc_ndof_reference", where)
+            if spec is None or spec.loader is None or not Path(where).is_file():
+                raise FileNotFoundError(f"no file {where!r}")
+            module = importlib.util.module_from_spec(spec)
+            spec.loader.exec_module(module)
+        else:
+            import importlib
+
+            module = importlib.import_module(where)
+        fn = getattr(module, name)
+    except Exception as exc:
+        raise TrajectoryError(
+            f"cannot load the reference {text!r} ({type(exc).__name__}: {exc}); give "
+            "FILE.py:NAME or MODULE:NAME of a callable f(t) -> (q_ref, v_ref, a_ref)"
+        ) from exc
+    if not callable(fn):
+        raise TrajectoryError(f"the reference {text!r} is not callable")
+    return fn
 
 
 def _guard(args: argparse.Namespace) -> Any:
@@ -505,7 +551,9 @@ def main(argv: list[str] | None = None) -> int:
     except SystemExit as exc:  # --help (0) or a one-line usage error (2), already printed
         return exc.code if isinstance(exc.code, int) else 2
     try:
-        return args._handlers[args.command](args)
+        with warnings.catch_warnings():
+            warnings.showwarning = _show_warning
+            return args._handlers[args.command](args)
     except (PtcError, OSError) as exc:
         if args.debug:
             raise
@@ -514,6 +562,13 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("ptc-ndof: interrupted", file=sys.stderr)
         return 130
+
+
+def _show_warning(message: Warning | str, category: type[Warning], filename: str, lineno: int,
+                  file: Any = None, line: str | None = None) -> None:
+    """Warnings (e.g. ParameterWarning: χ ≤ 1) as one line on stderr."""
+    text = " ".join(str(message).split())
+    print(f"ptc-ndof: warning: {category.__name__}: {text}", file=sys.stderr)
 
 
 def _one_line(exc: BaseException) -> str:

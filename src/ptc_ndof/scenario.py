@@ -127,6 +127,9 @@ class Scenario:
         nominal = robot.scaled(self.nominal_mass_scale)
         controller_class(self.controller)  # unknown name → error before any work
         plant_params = self.plant_params(robot)
+        plant = Plant(robot, plant_params, self.dt, seed=int(self.seed))
+        reference = make_reference(self.reference, robot)
+        q0, v0 = self._initial_state(robot, reference)  # cheap checks before the controller
         params = {**default_gains(robot, self.controller,
                                   nominal_mass_scale=self.nominal_mass_scale,
                                   plant_params=plant_params, reference=self.reference,
@@ -136,9 +139,6 @@ class Scenario:
         if self.controller in _TIMED:
             params.setdefault("Tc", self.Tc)
         controller = make_controller(self.controller, nominal, **params)
-        plant = Plant(robot, plant_params, self.dt, seed=int(self.seed))
-        reference = make_reference(self.reference, robot)
-        q0, v0 = self._initial_state(robot, reference)
         return Built(robot, nominal, controller, plant, reference, q0, v0)
 
     def plant_params(self, robot: Robot) -> PlantParams:
