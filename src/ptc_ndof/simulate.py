@@ -166,9 +166,11 @@ class _Diverged(Exception):
 def _check_block(lo: int, hi: int, log_q: np.ndarray, logs: dict[str, np.ndarray],
                  guard: DivergenceGuard, plant: Plant) -> None:
     """Raise _Diverged at the first bad sample of rows [lo, hi), or if the plant state is bad."""
+    # Causal order within a step (state → e1 → l̂ → τ): when several are bad in the same row the
+    # cause is reported, e.g. a NaN Actor output on joint 1 rather than the τ it spoils.
     blocks = (("q", log_q[lo:hi], math.inf), ("v", logs["v"][lo:hi], guard.max_velocity),
-              ("tau", logs["tau"][lo:hi], math.inf), ("e1", logs["e1"][lo:hi], guard.max_error),
-              ("l_hat", logs["l_hat"][lo:hi], math.inf))
+              ("e1", logs["e1"][lo:hi], guard.max_error), ("l_hat", logs["l_hat"][lo:hi], math.inf),
+              ("tau", logs["tau"][lo:hi], math.inf))
     first: tuple[int, str, int, float, str] | None = None
     for what, block, bound in blocks:
         bad = ~np.isfinite(block) | (np.abs(block) > bound)
