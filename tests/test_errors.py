@@ -18,6 +18,7 @@ import numpy as np
 import pytest
 
 import ptc_ndof
+import ptc_ndof.robots
 from ptc_ndof import PlantParams, Scenario
 from ptc_ndof.cli import main
 from ptc_ndof.controllers import ParameterWarning, make_controller
@@ -57,7 +58,7 @@ def text(t):
 not_callable = 3.0
 '''
 
-TWO_LINK_URDF = Path(ptc_ndof.__file__).resolve().parents[2] / "robots" / "two_link_planar.urdf"
+TWO_LINK_URDF = ptc_ndof.robots.shipped_path("two-link")
 
 
 @pytest.fixture(scope="module")
