@@ -3,7 +3,8 @@
 - norm projection: ‖W_a,i‖ ≤ W̄ and ‖w_c,i‖ ≤ W̄ after every update, even with huge s or τ;
 - the nominal torque map: rnea0(q, v, u) = M0(q) u + C0(q, v) v + G0(q) (CRBA + NLE);
 - continuity: u_rob is Lipschitz in s on bounded sets (around s = 0 too), the surface is
-  continuous in its arguments and K0 vanishes at the phase boundaries 2h and 3h.
+  continuous in its arguments and K0 vanishes at the phase boundaries 2h and 3h;
+- the delay buffer interpolates x(t - h) exactly on linear signals when h/dt is fractional.
 """
 
 from __future__ import annotations
@@ -23,7 +24,7 @@ from ptc_ndof.controllers.base import NominalModel
 from ptc_ndof.critic import Critic
 from ptc_ndof.rbf import grid_centres
 from ptc_ndof.reaching import reaching_law
-from ptc_ndof.surface import DelayGain, sliding_surface
+from ptc_ndof.surface import DelayBuffer, DelayGain, sliding_surface
 
 SETTINGS = settings(max_examples=50, deadline=None,
                     suppress_health_check=[HealthCheck.function_scoped_fixture])
@@ -186,3 +187,24 @@ def test_delayed_gain_vanishes_smoothly_at_the_phase_boundaries(Tc, a, x):
     for boundary in (2 * h, 3 * h):
         K0, K0_dot = gain.K0_and_dot(boundary + x * 1e-4 * h)
         assert 0.0 <= K0 < 1e-100 * peak and abs(K0_dot) < 1e-100 * peak / h
+
+
+@SETTINGS
+@given(dt=st.floats(1e-4, 2e-3), ratio=st.floats(2.0, 500.0), slope=st.floats(-5.0, 5.0))
+def test_delay_buffer_interpolates_fractional_delays_exactly_on_linear_signals(dt, ratio,
+                                                                                slope):
+    """h/dt need not be an integer: x(t - h) is interpolated linearly between the two samples
+    around it, which is exact for a linear signal (and x = 0 before t = 0)."""
+    h = ratio * dt
+    buffer = DelayBuffer(2, h, dt)
+    assert buffer.lag + buffer.frac == pytest.approx(ratio, rel=1e-9)
+    for k in range(int(ratio) + 40):
+        t = k * dt
+        delayed = buffer.delayed()
+        past = t - h
+        if past >= 0:
+            expected = slope * past * np.array([1.0, 2.0])
+            np.testing.assert_allclose(delayed, expected, rtol=1e-9, atol=1e-12 * (1 + t))
+        elif past <= -dt:
+            np.testing.assert_array_equal(delayed, 0.0)
+        buffer.push(slope * t * np.array([1.0, 2.0]))
