@@ -39,9 +39,10 @@ def _vlines(ax) -> list[float]:
             if len(set(np.ravel(line.get_xdata()))) == 1 and len(line.get_xdata()) == 2]
 
 
-def test_import_ptc_ndof_does_not_import_matplotlib():
-    code = ("import sys, ptc_ndof, ptc_ndof.viz, ptc_ndof.figures; "
-            "assert 'matplotlib' not in sys.modules, 'matplotlib imported'")
+def test_import_ptc_ndof_imports_neither_matplotlib_nor_meshcat():
+    code = ("import sys, ptc_ndof, ptc_ndof.figures; ptc_ndof.viz.save_html, ptc_ndof.viz.show; "
+            "assert 'matplotlib' not in sys.modules, 'matplotlib imported'; "
+            "assert 'meshcat' not in sys.modules, 'meshcat imported'")
     env = {**os.environ, "PYTHONPATH": str(Path(plots.__file__).parents[2])}
     subprocess.run([sys.executable, "-c", code], check=True, env=env)
 

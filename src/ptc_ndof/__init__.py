@@ -12,7 +12,7 @@ from __future__ import annotations
 
 __version__ = "0.1.0"
 
-from ptc_ndof import errors, gains, metrics
+from ptc_ndof import errors, gains, metrics, viz  # viz imports matplotlib/meshcat lazily
 from ptc_ndof.certify import Certificate, certify
 from ptc_ndof.controllers import CONTROLLERS, Controller, make_controller
 from ptc_ndof.errors import PtcError
@@ -51,4 +51,5 @@ __all__ = [
     "suggest_gains",
     "sweep",
     "uncertainty_bound",
+    "viz",
 ]
