@@ -27,11 +27,11 @@ from typing import Any
 import numpy as np
 
 from ptc_ndof.errors import ParameterError
+from ptc_ndof.metrics import SS_START
 from ptc_ndof.reaching import chi, gain_threshold, reaching_law
 from ptc_ndof.result import Result
 
 CERTIFIABLE = ("ptc-rlc", "baseline")
-SS_START = 10.0  # s, default start of the window (as in ptc_ndof.metrics)
 
 
 @dataclass(frozen=True)
