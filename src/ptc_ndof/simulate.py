@@ -71,6 +71,9 @@ def _progress(steps: int, enabled: bool | None) -> Any:
     return tqdm(total=steps, unit="step", unit_scale=True, leave=False, mininterval=0.5)
 
 
+# A diverging loop overflows long before the guard's next check: numpy's floating-point warnings
+# would flood stderr, while the guard reports the first non-finite value with its step and joint.
+@np.errstate(over="ignore", invalid="ignore", divide="ignore")
 def simulate(
     controller: Controller,
     plant: Plant,
