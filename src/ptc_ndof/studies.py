@@ -197,8 +197,8 @@ def _annotate(ax: Any, study: Study, metric: str) -> None:
         x = sorted(PROTOTYPE_E_AT_TC)
         ax.plot(x, [PROTOTYPE_E_AT_TC[v] for v in x], "s", mfc="none", color="grey",
                 label="prototype (ALGORITHM.md §8)")
-        ax.plot([1.0], [PAPER_E_AT_TC1], "v", color="tab:red",
-                label="paper: < 0.05 at Tc = 1")
+        ax.hlines(PAPER_E_AT_TC1, 0.8, 1.2, colors="tab:red", lw=2,
+                  label="paper: < 0.05 at Tc = 1")
 
 
 def _clip_below(mean: np.ndarray, std: np.ndarray) -> np.ndarray:
