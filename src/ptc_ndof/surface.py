@@ -19,6 +19,7 @@ linear interpolation between the two samples around t - h (exact when h / dt is 
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -94,8 +95,14 @@ class DelayGain:
         return float(self.K0(t)), float(self.K0_dot(t))
 
 
+@functools.lru_cache(maxsize=1)
+def _gauss_legendre() -> tuple[np.ndarray, np.ndarray]:
+    """Nodes and weights on [-1, 1] (computing 400 of them costs ~0.2 s: do it once)."""
+    return np.polynomial.legendre.leggauss(_QUAD_NODES)
+
+
 def _log_w(h: float, a: float, Mb: float) -> float:
-    x, w = np.polynomial.legendre.leggauss(_QUAD_NODES)
+    x, w = _gauss_legendre()
     theta = 1.5 * h + 0.5 * h * x  # map [-1, 1] -> [h, 2h]
     g = (theta - h) * (2.0 * h - theta)
     shift = 4.0 * a * h  # factor e^(2a·2h) out of the integrand to avoid overflow
