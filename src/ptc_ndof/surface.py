@@ -27,7 +27,7 @@ import numpy as np
 
 from ptc_ndof.errors import ParameterError
 
-_QUAD_NODES = 400  # Gauss-Legendre nodes for W: the integrand is C-infinity, converges fast
+_QUAD_NODES = 200  # Gauss-Legendre nodes for W: rel. error < 1e-9 up to Tc = 30 s (a = 1.5)
 
 
 @dataclass(frozen=True)
@@ -97,7 +97,7 @@ class DelayGain:
 
 @functools.lru_cache(maxsize=1)
 def _gauss_legendre() -> tuple[np.ndarray, np.ndarray]:
-    """Nodes and weights on [-1, 1] (computing 400 of them costs ~0.2 s: do it once)."""
+    """Nodes and weights on [-1, 1] (an eigenvalue problem: compute them once)."""
     return np.polynomial.legendre.leggauss(_QUAD_NODES)
 
 
