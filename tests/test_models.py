@@ -14,13 +14,13 @@ from ptc_ndof.errors import ParameterError
 G = 9.81
 
 
-def closed_form(q: np.ndarray, v: np.ndarray, m: float = 1.0, l: float = 1.0, lc: float = 0.5):
+def closed_form(q: np.ndarray, v: np.ndarray, m: float = 1.0, length: float = 1.0, lc: float = 0.5):
     """The paper's M, C, G for m1 = m2 = m, l1 = l, I = m l²/4 about the COM."""
-    inertia = m * l**2 / 4
-    p1 = m * lc**2 + m * l**2 + inertia
+    inertia = m * length**2 / 4
+    p1 = m * lc**2 + m * length**2 + inertia
     p2 = m * lc**2 + inertia
-    p3 = m * l * lc
-    p4 = m * lc + m * l
+    p3 = m * length * lc
+    p4 = m * lc + m * length
     p5 = m * lc
     c2, s2 = np.cos(q[1]), np.sin(q[1])
     c1, c12 = np.cos(q[0]), np.cos(q[0] + q[1])

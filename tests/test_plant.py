@@ -21,7 +21,7 @@ def energy_drift(robot, dt: float, integrator: str = "euler", duration: float = 
     e0 = plant.energy()
     worst = peak_kinetic = 0.0
     zero = np.zeros(2)
-    for k in range(int(round(duration / dt))):
+    for k in range(round(duration / dt)):
         plant.step(zero, k * dt)
         worst = max(worst, abs(plant.energy() - e0))
         peak_kinetic = max(peak_kinetic, pin.computeKineticEnergy(plant.model, plant.data,

@@ -43,7 +43,7 @@ def test_panda_references_stay_inside_joint_limits(panda):
 
 def test_callable_reference_is_checked(two_link):
     ref = make_reference(lambda t: ([t, 0.0], [1.0, 0.0], [0.0, 0.0]), two_link)
-    q, v, _ = ref(2.0)
+    q, _, _ = ref(2.0)
     np.testing.assert_allclose(q, [2.0, 0.0])
     with pytest.raises(TrajectoryError, match="shape"):
         make_reference(lambda t: ([t], [1.0], [0.0]), two_link)(0.0)

@@ -59,7 +59,7 @@ def run_on_manifold(Tc: float, dt: float, a: float = 1.5) -> float:
     h = gain.h
     buf = DelayBuffer(1, h, dt)
     x = np.array([1.0])
-    steps = int(round(3 * h / dt))
+    steps = round(3 * h / dt)
     x_h = None
     for k in range(steps):
         t = k * dt
