@@ -221,6 +221,7 @@ class Plant:
         self.q_meas, self.v_meas = self.q, self.v
         self.tau_queue = np.zeros((params.delay_steps, n))
         self.queue_pos = 0
+        self._setup_fast_path()
 
     def reset(self, q0: np.ndarray, v0: np.ndarray) -> None:
         """Set the state (q0 (nq,), v0 (nv,)), validated."""
@@ -247,6 +248,7 @@ class Plant:
         self.queue_pos = 0
         self.v_meas = self.v.copy()
         self._sense()
+        self._setup_fast_path()
 
     def measured(self) -> tuple[np.ndarray, np.ndarray]:
         """(q, v) as the controller's sensors report them at the current step.
@@ -301,6 +303,9 @@ class Plant:
     def step(self, tau: np.ndarray, t: float) -> None:
         """Advance the state by dt with the command ``tau`` (delayed, saturated, then held over
         [t, t + dt]) and draw the next measurement."""
+        if self._fast is not None:
+            self._step_fast(tau, t)
+            return
         tau = self.actuated(tau)
         self.tau_applied = tau
         self._advance(tau, t)
@@ -326,6 +331,44 @@ class Plant:
         a4 = self.acceleration(q4, v4, tau, t + dt)
         self.q = self._integrate(q, (v + 2 * v2 + 2 * v3 + v4) / 6.0, dt)
         self.v = v + dt * (a1 + 2 * a2 + 2 * a3 + a4) / 6.0
+
+    def _setup_fast_path(self) -> None:
+        """Use the compiled Euler step (:meth:`_step_fast`) when it is the same computation:
+        semi-implicit Euler on a Euclidean arm, ideal sensors, no delay, and none of
+        disturbance / applied / acceleration / _advance overridden. Re-read at every reset,
+        so changed coefficients (viscous, coulomb, amplitude, phases, effort) take effect."""
+        cls = type(self)
+        plain = all(getattr(cls, name) is getattr(Plant, name) and name not in self.__dict__
+                    for name in ("disturbance", "applied", "acceleration", "_advance"))
+        if not (plain and self.ideal_sensors and self.euclidean
+                and self.params.integrator == "euler"):
+            self._fast = None
+            return
+        from ptc_ndof import kernels
+
+        coeffs = np.zeros((5, self.n))
+        coeffs[kernels.P_VISCOUS], coeffs[kernels.P_COULOMB] = self.viscous, self.coulomb
+        coeffs[kernels.P_AMPLITUDE], coeffs[kernels.P_PHASE] = self.amplitude, self.phases
+        coeffs[kernels.P_EFFORT] = self.effort
+        saturate = bool(self.params.saturate or self.params.torque_limit is not None)
+        self._fast = (kernels.plant_forces, kernels.euler_update, coeffs, saturate,
+                      float(self.params.omega), np.zeros(self.n))
+
+    def _step_fast(self, tau: np.ndarray, t: float) -> None:
+        """τ_applied and τ_applied + d(t, v) in one kernel, ``pin.aba``, then v ← v + dt a,
+        q ← q + dt v in another: the numbers of :meth:`applied`, :meth:`disturbance` and
+        :meth:`_advance` (Euler), without the numpy temporaries."""
+        forces, euler, coeffs, saturate, omega, total = self._fast  # type: ignore[misc]
+        if type(tau) is not np.ndarray:
+            tau = np.asarray(tau, dtype=float)
+        applied = np.empty(self.n)
+        forces(t, omega, saturate, self.v, tau, coeffs, applied, total)
+        self.tau_applied = applied
+        a = pin.aba(self.model, self.data, self.q, self.v, total)
+        q, v = np.empty_like(self.q), np.empty(self.n)
+        euler(self.q, self.v, a, self.dt, q, v)
+        self.q, self.v = q, v
+        self.q_meas, self.v_meas = q, v
 
     def _integrate(self, q: np.ndarray, v: np.ndarray, dt: float) -> np.ndarray:
         if self.euclidean:

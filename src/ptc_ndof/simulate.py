@@ -18,7 +18,7 @@ from typing import Any
 
 import numpy as np
 
-from ptc_ndof.controllers.base import Controller
+from ptc_ndof.controllers.base import DIAGNOSTICS, Controller
 from ptc_ndof.errors import ParameterError, SimulationDiverged
 from ptc_ndof.plant import Plant
 from ptc_ndof.references import Reference
@@ -111,33 +111,40 @@ def simulate(
     _check_reference(q_ref, v_ref, a_ref, steps, n)
     q_ref_cfg = q_ref if plant.euclidean else plant.robot.angles_to_q(q_ref)
 
-    logs = {name: np.zeros((steps, n)) for name in ("v", "tau", "e1", "s", "l_hat", "bellman")}
-    log_q = np.zeros((steps, nq))
+    # Logs are written row by row through local names (no dict look-up in the loop); the
+    # controller's diagnostics (e1, s, l_hat, bellman) are one (4, n) array, one copy a step.
+    log_q, log_v, log_tau = np.zeros((steps, nq)), np.zeros((steps, n)), np.zeros((steps, n))
+    log_diag = np.zeros((steps, len(DIAGNOSTICS), n))
+    logs = {"v": log_v, "tau": log_tau,
+            **{name: log_diag[:, row] for row, name in enumerate(DIAGNOSTICS)}}
     J_hat = np.zeros(steps)
     step_time = np.zeros(steps)
     controller.reset()
     plant.reset(q0, v0)
+    packed = _packs_diagnostics(controller)
     bar = _progress(steps, progress)
     status, done, checked = "complete", steps, 0
     perf = time.perf_counter
+    measured, control, advance = plant.measured, controller.step, plant.step
+    every, last = guard.check_every, steps - 1
+    rows = zip(t.tolist(), q_ref_cfg, v_ref, a_ref, strict=True)  # row views, no indexing
     k = 0
     try:
-        for k in range(steps):
-            q, v = plant.measured()
-            tk = t[k]
+        for k, (tk, qr, vr, ar) in enumerate(rows):
+            q, v = measured()
             log_q[k] = plant.q
-            logs["v"][k] = plant.v
+            log_v[k] = plant.v
             start = perf()
-            tau = controller.step(tk, q, v, q_ref_cfg[k], v_ref[k], a_ref[k])
+            tau = control(tk, q, v, qr, vr, ar)
             step_time[k] = perf() - start
-            logs["tau"][k] = tau
-            logs["e1"][k] = controller.e1
-            logs["s"][k] = controller.s
-            logs["l_hat"][k] = controller.l_hat
-            logs["bellman"][k] = controller.bellman
+            log_tau[k] = tau
+            if packed:
+                log_diag[k] = controller.diagnostics
+            else:
+                _log_attributes(controller, log_diag[k])
             J_hat[k] = controller.J_hat
-            plant.step(tau, tk)
-            if k + 1 - checked >= guard.check_every or k == steps - 1:
+            advance(tau, tk)
+            if k + 1 - checked >= every or k == last:
                 _check_block(checked, k + 1, log_q, logs, guard, plant)
                 if bar is not None:
                     bar.update(k + 1 - checked)
@@ -159,6 +166,23 @@ def simulate(
         if bar is not None:
             bar.close()
     return _result(t, log_q, logs, q_ref, v_ref, J_hat, step_time, meta, status, done)
+
+
+def _packs_diagnostics(controller: Controller) -> bool:
+    """True when e1, s, l_hat, bellman are the rows of ``controller.diagnostics`` (the
+    :class:`Controller` contract), so one row copy logs them all."""
+    diag = getattr(controller, "diagnostics", None)
+    if not (isinstance(diag, np.ndarray) and diag.shape == (len(DIAGNOSTICS), controller.n)):
+        return False
+    return all(np.shares_memory(getattr(controller, name), diag[row]) and
+               getattr(controller, name).shape == diag[row].shape
+               for row, name in enumerate(DIAGNOSTICS))
+
+
+def _log_attributes(controller: Controller, row: np.ndarray) -> None:
+    """Log a controller that keeps its diagnostics as separate attributes."""
+    for i, name in enumerate(DIAGNOSTICS):
+        row[i] = getattr(controller, name)
 
 
 class _Diverged(Exception):
@@ -227,9 +251,10 @@ def _result(t: np.ndarray, log_q: np.ndarray, logs: dict[str, np.ndarray], q_ref
     meta = dict(meta or {})
     meta["status"] = status
     meta["steps"] = int(done)
+    # the diagnostics were logged as rows of one (steps, 4, n) block: give contiguous copies
+    diag = {name: np.ascontiguousarray(logs[name][:done]) for name in DIAGNOSTICS}
     return Result(
         t=t[:done], q=log_q[:done], v=logs["v"][:done], tau=logs["tau"][:done],
-        q_ref=q_ref[:done], v_ref=v_ref[:done], e1=logs["e1"][:done], s=logs["s"][:done],
-        l_hat=logs["l_hat"][:done], J_hat=J_hat[:done], bellman=logs["bellman"][:done],
-        step_time=step_time[:done], meta=meta,
+        q_ref=q_ref[:done], v_ref=v_ref[:done], J_hat=J_hat[:done], step_time=step_time[:done],
+        meta=meta, **diag,
     )

@@ -38,26 +38,48 @@ class NominalModel:
         return pin.difference(self.model, q, q_ref)
 
 
+# Rows of Controller.diagnostics.
+DIAGNOSTICS = ("e1", "s", "l_hat", "bellman")
+
+
+class _DiagnosticRow:
+    """One row of ``Controller.diagnostics`` as an attribute; assigning copies into the row."""
+
+    def __init__(self, row: int, doc: str) -> None:
+        self.row = row
+        self.__doc__ = doc
+
+    def __get__(self, obj: Any, owner: Any = None) -> Any:
+        return self if obj is None else obj.diagnostics[self.row]
+
+    def __set__(self, obj: Any, value: Any) -> None:
+        obj.diagnostics[self.row] = value
+
+
 class Controller(ABC):
     """A joint-space tracking controller built once for a nominal robot.
 
     After each :meth:`step` the diagnostics ``e1``, ``s``, ``l_hat`` (n,), ``J_hat`` (float)
     and ``bellman`` (n,) describe that step (zeros where a controller has no such quantity).
+    ``e1``, ``s``, ``l_hat`` and ``bellman`` are the rows of one (4, n) array
+    ``diagnostics`` (the simulation loop logs it in one copy); assigning to them writes into
+    that row.
     """
 
     name: ClassVar[str] = ""
     Params: ClassVar[type]
+    e1 = _DiagnosticRow(0, "(n,) rad, position error q_ref ⊖ q of the last step.")
+    s = _DiagnosticRow(1, "(n,) sliding variable of the last step.")
+    l_hat = _DiagnosticRow(2, "(n,) rad/s², Actor estimate l̂ of the last step.")
+    bellman = _DiagnosticRow(3, "(n,) Critic Bellman residual of the last step.")
 
     def __init__(self, robot: Robot, params: Any) -> None:
         self.robot = robot
         self.params = params
         self.n = robot.nv
         self.nominal = NominalModel(robot)
-        self.e1 = np.zeros(self.n)
-        self.s = np.zeros(self.n)
-        self.l_hat = np.zeros(self.n)
+        self.diagnostics = np.zeros((len(DIAGNOSTICS), self.n))
         self.J_hat = 0.0
-        self.bellman = np.zeros(self.n)
 
     @classmethod
     def build(cls, robot: Robot, params: Any = None, **overrides: Any) -> Controller:
@@ -66,7 +88,12 @@ class Controller(ABC):
             params = make_params(cls.Params, overrides)
         elif overrides:
             params = make_params(cls.Params, {**asdict(params), **overrides})
-        return cls(robot, params)
+        return cls.implementation(params)(robot, params)
+
+    @classmethod
+    def implementation(cls, params: Any) -> type[Controller]:
+        """The class that runs ``params`` (a compiled backend may override; default: cls)."""
+        return cls
 
     @abstractmethod
     def step(
@@ -119,6 +146,18 @@ def per_joint(name: str, value: Any, n: int, *, positive: bool = True,
         bound = "≥ 0" if allow_zero else "> 0"
         raise ParameterError(f"{name} must be {bound} for every joint, got {value!r}")
     return arr
+
+
+BACKENDS = ("numba", "numpy")
+
+
+def check_backend(backend: Any) -> None:
+    """ParameterError unless ``backend`` is one of :data:`BACKENDS`."""
+    if not (isinstance(backend, str) and backend in BACKENDS):
+        raise ParameterError(
+            f"backend must be one of {BACKENDS} (numba: compiled fast path, numpy: the "
+            f"reference), got {backend!r}"
+        )
 
 
 def positive_scalar(name: str, value: Any, unit: str = "") -> float:

@@ -14,9 +14,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+import pinocchio as pin
 
 from ptc_ndof._types import Gain
-from ptc_ndof.controllers.base import Controller, per_joint, positive_scalar
+from ptc_ndof.controllers.base import Controller, check_backend, per_joint, positive_scalar
 from ptc_ndof.errors import ParameterError
 from ptc_ndof.robot import Robot
 
@@ -38,6 +39,7 @@ class NTSMCParams:
         k2: rad/s², switching gain.
         boundary_layer: φ of sat(s/φ); 0 means true sign switching (the paper's form).
         dt: s, control period (unused by the law; kept for a uniform interface).
+        backend: "numba" (compiled kernel, :mod:`ptc_ndof.kernels`) or "numpy" (reference).
     """
 
     alpha: Gain = 10.0
@@ -47,8 +49,10 @@ class NTSMCParams:
     k2: Gain = 10.0
     boundary_layer: float = 0.0
     dt: float = 1e-3
+    backend: str = "numba"
 
     def __post_init__(self) -> None:
+        check_backend(self.backend)
         gamma = positive_scalar("gamma", self.gamma)
         if not (1.0 < gamma < 2.0):
             raise ParameterError(
@@ -73,6 +77,13 @@ class NTSMC(Controller):
         self.k1 = per_joint("k1", params.k1, n, allow_zero=True)
         self.k2 = per_joint("k2", params.k2, n, allow_zero=True)
 
+    @classmethod
+    def implementation(cls, params: NTSMCParams) -> type[Controller]:
+        """NTSMCNumba for backend="numba", the numpy reference otherwise."""
+        if params.backend == "numba":
+            return NTSMCNumba if cls is NTSMC else cls
+        return NTSMC if cls is NTSMCNumba else cls
+
     def step(
         self, t: float, q: np.ndarray, v: np.ndarray, q_ref: np.ndarray, v_ref: np.ndarray,
         a_ref: np.ndarray,
@@ -87,3 +98,58 @@ class NTSMC(Controller):
              + self.k1 * s + self.k2 * switch)
         self.e1[:], self.s[:] = e1, s
         return self.nominal.torque(q, v, u)
+
+
+class NTSMCNumba(NTSMC):
+    """NTSMC on a compiled kernel (:func:`ptc_ndof.kernels.ntsmc_control`) + one ``pin.rnea``.
+
+    Same equations as :class:`NTSMC`, the reference it is tested against.
+    """
+
+    def __init__(self, robot: Robot, params: NTSMCParams) -> None:
+        from ptc_ndof import kernels as K
+
+        super().__init__(robot, params)
+        p = self.params
+        gains = np.stack([self.alpha, self.beta, self.k1, self.k2,
+                          self.alpha / (self.beta * p.gamma)])
+        self.work = K.NTSMCWorkspace(gains, float(p.gamma), float(p.boundary_layer),
+                                     e1_given=not self.nominal.euclidean)
+        self.diagnostics = self.work.diagnostics
+        self.work.warm_up()
+        self._bind_hot_path()
+
+    def _bind_hot_path(self) -> None:
+        """Bind ``self.step`` to a closure over the workspace (no attribute look-ups)."""
+        from ptc_ndof import kernels as K
+
+        control, fw, u = K.ntsmc_control, self.work.fw, self.work.u
+        model, data, rnea, difference = (self.nominal.model, self.nominal.data, pin.rnea,
+                                         pin.difference)
+        euclidean = self.nominal.euclidean
+
+        def step(t: float, q: np.ndarray, v: np.ndarray, q_ref: np.ndarray, v_ref: np.ndarray,
+                 a_ref: np.ndarray) -> np.ndarray:
+            if not euclidean:  # continuous joints: e1 = q_ref ⊖ q, passed in q_ref's place
+                q_ref = difference(model, q, q_ref)
+            control(t, q, v, q_ref, v_ref, a_ref, fw)
+            return rnea(model, data, q, v, u)
+
+        self._hot = step
+        self.step = step  # type: ignore[method-assign]
+
+    def __getstate__(self) -> dict[str, object]:
+        return {k: v for k, v in self.__dict__.items() if k not in ("step", "_hot")}
+
+    def __setstate__(self, state: dict[str, object]) -> None:
+        self.__dict__.update(state)
+        self.diagnostics = self.work.diagnostics
+        self._bind_hot_path()
+
+    def step(
+        self, t: float, q: np.ndarray, v: np.ndarray, q_ref: np.ndarray, v_ref: np.ndarray,
+        a_ref: np.ndarray,
+    ) -> np.ndarray:
+        """τ for float64 arrays (ntsmc_control + one ``pin.rnea``); the instance attribute
+        ``step`` is this closure itself."""
+        return self._hot(t, q, v, q_ref, v_ref, a_ref)
