@@ -292,12 +292,15 @@ def test_exp_nonpositive_within_one_ulp() -> None:
 
 @pytest.mark.parametrize("name", ["two-link", "panda"])
 def test_plant_fast_step_matches_numpy_step(robots: dict, name: str) -> None:
+    class NumpyPlant(Plant):  # overriding step turns the compiled path off
+        def step(self, tau: np.ndarray, t: float) -> None:
+            super().step(tau, t)
+
     built = Scenario(robot=name, duration=0.5).build(robots[name])
-    fast, slow = built.plant, Plant(built.robot, built.plant.params, built.plant.dt)
+    fast, slow = built.plant, NumpyPlant(built.robot, built.plant.params, built.plant.dt)
     fast.reset(built.q0, built.v0)
     slow.reset(built.q0, built.v0)
-    slow._fast = None  # force the numpy path
-    assert fast._fast is not None
+    assert fast._fast is not None and slow._fast is None
     rng = np.random.default_rng(1)
     for k in range(500):
         tau = rng.normal(0.0, 50.0, fast.n)  # beyond the Panda's limits: saturation too
@@ -324,6 +327,15 @@ def test_plant_fast_path_only_when_equivalent(robots: dict) -> None:
     plant = Custom(robot, base, 1e-3)
     plant.reset(np.array([0.5, 0.5]), np.zeros(2))
     assert plant._fast is None
+
+    plant = Plant(robot, base, 1e-3)  # a state set by hand is taken as it is
+    plant.reset(np.array([0.5, 0.5]), np.zeros(2))
+    plant.q, plant.v = [0.1, 0.2], np.array([0, 1])
+    reference = Plant(robot, base, 1e-3)
+    reference.reset(np.array([0.1, 0.2]), np.array([0.0, 1.0]))
+    plant.step(np.array([1.0, -1.0]), 0.0)
+    reference.step(np.array([1.0, -1.0]), 0.0)
+    assert np.array_equal(plant.q, reference.q) and np.array_equal(plant.v, reference.v)
 
 
 def test_simulate_logs_each_step(robots: dict) -> None:

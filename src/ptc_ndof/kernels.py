@@ -26,6 +26,7 @@ sensor/actuator option is active.
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 from llvmlite import ir
@@ -578,34 +579,48 @@ def ntsmc_control(t: float, q: np.ndarray, v: np.ndarray, q_ref: np.ndarray, v_r
 # True plant
 # ---------------------------------------------------------------------------------------------
 
-# Rows of the plant coefficient block (5, n).
+# The plant's buffer pw: scalars, then the coefficient rows (5, n), then the total force (n,).
+W_OMEGA, W_SATURATE, W_DT = range(3)
+W_HEADER = 4
 P_VISCOUS, P_COULOMB, P_AMPLITUDE, P_PHASE, P_EFFORT = range(5)
 
 
+def plant_buffer(coeffs: np.ndarray, omega: float, saturate: bool, dt: float) -> np.ndarray:
+    """pw for :func:`plant_forces` / :func:`euler_update` from the (5, n) coefficient rows."""
+    n = coeffs.shape[1]
+    pw = np.zeros(W_HEADER + 6 * n)
+    pw[W_OMEGA], pw[W_SATURATE], pw[W_DT] = omega, float(saturate), dt
+    pw[W_HEADER:W_HEADER + 5 * n] = coeffs.ravel()
+    return pw
+
+
 @njit(cache=True, error_model="numpy")
-def plant_forces(t: float, omega: float, saturate: bool, v: np.ndarray, tau: np.ndarray,
-                 coeffs: np.ndarray, applied: np.ndarray,
-                 total: np.ndarray) -> None:
-    """Applied torque and the generalised force the ABA sees, per joint:
+def plant_forces(t: float, v: np.ndarray, tau: np.ndarray, pw: np.ndarray,
+                 applied: np.ndarray) -> None:
+    """Applied torque and the generalised force the ABA sees (stored at the end of pw):
 
         τ_applied = clip(τ, -τ_max, τ_max) (when saturating, else τ)
         d = -b_v v - b_c sign(v) + A sin(ω t + φ_i),   total = τ_applied + d
     """
-    for i in range(v.shape[0]):
+    n = v.shape[0]
+    omega, saturate = pw[W_OMEGA], pw[W_SATURATE] != 0.0
+    c, total = W_HEADER, W_HEADER + 5 * n
+    for i in range(n):
         x = tau[i]
         if saturate:
-            lim = coeffs[P_EFFORT, i]
+            lim = pw[c + P_EFFORT * n + i]
             x = min(max(x, -lim), lim)
         applied[i] = x
-        d = (-coeffs[P_VISCOUS, i] * v[i] - coeffs[P_COULOMB, i] * _sign(v[i])
-             + coeffs[P_AMPLITUDE, i] * math.sin(omega * t + coeffs[P_PHASE, i]))
-        total[i] = x + d
+        d = (-pw[c + P_VISCOUS * n + i] * v[i] - pw[c + P_COULOMB * n + i] * _sign(v[i])
+             + pw[c + P_AMPLITUDE * n + i] * math.sin(omega * t + pw[c + P_PHASE * n + i]))
+        pw[total + i] = x + d
 
 
 @njit(cache=True, error_model="numpy")
-def euler_update(q: np.ndarray, v: np.ndarray, a: np.ndarray, dt: float, q_out: np.ndarray,
+def euler_update(q: np.ndarray, v: np.ndarray, a: np.ndarray, pw: np.ndarray, q_out: np.ndarray,
                  v_out: np.ndarray) -> None:
     """Semi-implicit Euler on a Euclidean configuration: v' = v + dt a, q' = q + dt v'."""
+    dt = pw[W_DT]
     for i in range(v.shape[0]):
         v_new = v[i] + dt * a[i]
         v_out[i] = v_new
@@ -756,6 +771,20 @@ class NTSMCWorkspace:
         ntsmc_control(0.0, z, z, z, z, z, self.fw.copy())
 
 
+def entry_point(kernel: Any, n_arrays: int, n_floats: int = 0) -> Any:
+    """The compiled function behind ``kernel`` for float scalars then contiguous 1-D float64
+    arrays, called without numba's per-call type dispatch (≈ 0.1 µs an argument).
+
+    Only for call sites whose argument types are guaranteed: e.g. a torque just returned by
+    ``pin.rnea`` and a workspace we allocated. The compiled code reads arrays of any other
+    dtype or rank wrongly (numba's own unboxing only checks the item size).
+    """
+    array = types.Array(types.float64, 1, "C")
+    signature = (types.float64,) * n_floats + (array,) * n_arrays
+    kernel.compile(signature)  # loads it from the cache when it is there
+    return kernel.overloads[signature].entry_point
+
+
 DISPATCHERS = (ptc_control, ptc_critic, ntsmc_control, plant_forces, euler_update)
 """The kernels called from Python (their callees are compiled into them)."""
 
@@ -769,5 +798,6 @@ def warm_up_all() -> None:
                  actor=True, critic=True, input_map=INPUT_ERRORS, e1_given=False).warm_up()
     NTSMCWorkspace(np.ones((NT_GAINS, 2)), 5.0 / 3.0, 0.0, e1_given=False).warm_up()
     z = np.zeros(2)
-    plant_forces(0.0, 1.0, True, z, z, np.zeros((5, 2)), np.zeros(2), np.zeros(2))
-    euler_update(z, z, z, 1e-3, np.zeros(2), np.zeros(2))
+    pw = plant_buffer(np.zeros((5, 2)), 1.0, True, 1e-3)
+    plant_forces(0.0, z, z, pw, np.zeros(2))
+    euler_update(z, z, z, pw, np.zeros(2), np.zeros(2))

@@ -303,7 +303,7 @@ class Plant:
     def step(self, tau: np.ndarray, t: float) -> None:
         """Advance the state by dt with the command ``tau`` (delayed, saturated, then held over
         [t, t + dt]) and draw the next measurement."""
-        if self._fast is not None:
+        if self._fast is not None:  # (normally bound straight to _step_fast, see below)
             self._step_fast(tau, t)
             return
         tau = self.actuated(tau)
@@ -338,8 +338,10 @@ class Plant:
         disturbance / applied / acceleration / _advance overridden. Re-read at every reset,
         so changed coefficients (viscous, coulomb, amplitude, phases, effort) take effect."""
         cls = type(self)
-        plain = all(getattr(cls, name) is getattr(Plant, name) and name not in self.__dict__
-                    for name in ("disturbance", "applied", "acceleration", "_advance"))
+        self.__dict__.pop("step", None)
+        plain = cls.step is Plant.step and all(
+            getattr(cls, name) is getattr(Plant, name) and name not in self.__dict__
+            for name in ("disturbance", "applied", "acceleration", "_advance"))
         if not (plain and self.ideal_sensors and self.euclidean
                 and self.params.integrator == "euler"):
             self._fast = None
@@ -351,24 +353,34 @@ class Plant:
         coeffs[kernels.P_AMPLITUDE], coeffs[kernels.P_PHASE] = self.amplitude, self.phases
         coeffs[kernels.P_EFFORT] = self.effort
         saturate = bool(self.params.saturate or self.params.torque_limit is not None)
-        self._fast = (kernels.plant_forces, kernels.euler_update, coeffs, saturate,
-                      float(self.params.omega), np.zeros(self.n))
+        pw = kernels.plant_buffer(coeffs, float(self.params.omega), saturate, self.dt)
+        # euler_update only ever sees arrays made here and by pin.aba: skip numba's dispatch
+        euler = kernels.entry_point(kernels.euler_update, 6)
+        self._fast = (kernels.plant_forces, euler, pw, pw[-self.n:], self.model, self.data,
+                      self.n)
+        self._fast_state = (None, None)  # the q, v arrays the fast step made last
+        self.step = self._step_fast  # type: ignore[method-assign]  # one call frame less
 
     def _step_fast(self, tau: np.ndarray, t: float) -> None:
         """τ_applied and τ_applied + d(t, v) in one kernel, ``pin.aba``, then v ← v + dt a,
         q ← q + dt v in another: the numbers of :meth:`applied`, :meth:`disturbance` and
         :meth:`_advance` (Euler), without the numpy temporaries."""
-        forces, euler, coeffs, saturate, omega, total = self._fast  # type: ignore[misc]
+        forces, euler, pw, total, model, data, n = self._fast  # type: ignore[misc]
         if type(tau) is not np.ndarray:
             tau = np.asarray(tau, dtype=float)
-        applied = np.empty(self.n)
-        forces(t, omega, saturate, self.v, tau, coeffs, applied, total)
+        q, v = self.q, self.v
+        if q is not self._fast_state[0] or v is not self._fast_state[1]:  # set from outside
+            q = self.q = np.ascontiguousarray(q, dtype=float).reshape(-1)
+            v = self.v = np.ascontiguousarray(v, dtype=float).reshape(-1)
+        applied = np.empty(n)
+        forces(t, v, tau, pw, applied)
+        a = pin.aba(model, data, q, v, total)
+        q_new, v_new = np.empty(n), np.empty(n)
+        euler(q, v, a, pw, q_new, v_new)
         self.tau_applied = applied
-        a = pin.aba(self.model, self.data, self.q, self.v, total)
-        q, v = np.empty_like(self.q), np.empty(self.n)
-        euler(self.q, self.v, a, self.dt, q, v)
-        self.q, self.v = q, v
-        self.q_meas, self.v_meas = q, v
+        self.q = self.q_meas = q_new
+        self.v = self.v_meas = v_new
+        self._fast_state = (q_new, v_new)
 
     def _integrate(self, q: np.ndarray, v: np.ndarray, dt: float) -> np.ndarray:
         if self.euclidean:

@@ -282,8 +282,9 @@ class PTCRLCNumba(PTCRLC):
         from ptc_ndof import kernels as K
 
         self._fw, self._j_slot = self.work.fw, K.S_J
-        self._hot = _compiled_step(K.ptc_control, K.ptc_critic if self.params.critic else None,
-                                   self.work, self.nominal)
+        # ptc_critic's arguments are always a pin.rnea result and our workspace: skip dispatch
+        critic = K.entry_point(K.ptc_critic, 2) if self.params.critic else None
+        self._hot = _compiled_step(K.ptc_control, critic, self.work, self.nominal)
         self.step = self._hot  # type: ignore[method-assign]
 
     def __getstate__(self) -> dict[str, Any]:
