@@ -514,6 +514,34 @@ def _cmd_view(args: argparse.Namespace) -> int:
     return 0
 
 
+def _add_bench(sub: Any) -> None:
+    from ptc_ndof.bench import add_step_arguments
+
+    p = sub.add_parser("bench", help="time the control step and the simulation loop "
+                       "(ratios to pin.rnea / pin.aba), or the DOF scaling with --scaling")
+    add_step_arguments(p)
+    p.add_argument("--scaling", action="store_true",
+                   help="chain:n scaling study instead (log-log exponent, PNG + JSON)")
+    p.add_argument("--n", default="2,4,8,16,32,64", help="chain sizes for --scaling")
+    p.add_argument("--out", default="benchmarks/out", help="output directory for --scaling")
+
+
+def _cmd_bench(args: argparse.Namespace) -> int:
+    from ptc_ndof import bench
+
+    def progress(step: str) -> None:
+        print(f"... {step}", file=sys.stderr)
+
+    if args.scaling:
+        report = bench.scaling_report_from_args(args, progress=progress)
+        text = bench.format_scaling_report(report)
+    else:
+        report = bench.step_report_from_args(args, progress=progress)
+        text = bench.format_step_report(report)
+    print(json.dumps(report, indent=1) if args.json else text)
+    return 0
+
+
 COMMANDS: list[tuple[Callable[[Any], None], Callable[[argparse.Namespace], int]]] = [
     (_add_run, _cmd_run),
     (_add_compare, _cmd_compare),
@@ -522,6 +550,7 @@ COMMANDS: list[tuple[Callable[[Any], None], Callable[[argparse.Namespace], int]]
     (_add_study, _cmd_study),
     (_add_figures, _cmd_figures),
     (_add_view, _cmd_view),
+    (_add_bench, _cmd_bench),
 ]
 
 
