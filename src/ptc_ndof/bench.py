@@ -366,6 +366,11 @@ def plot_scaling(bench: ScalingBench, path: str | Path) -> Path:
     ax.axhline(PAPER_US_PER_STEP, color="grey", lw=0.8, ls=":")
     ax.text(n[0], PAPER_US_PER_STEP * 1.08, "paper: 14.3 µs (2 DOF, MATLAB)", fontsize=8,
             color="grey")
+    from matplotlib.ticker import NullFormatter, ScalarFormatter
+
+    ax.set_xticks(n)
+    ax.xaxis.set_major_formatter(ScalarFormatter())
+    ax.xaxis.set_minor_formatter(NullFormatter())
     ax.set_xlabel("joints n (chain:n)")
     ax.set_ylabel("µs per control step")
     ax.set_title("Control-step cost against the number of joints")
