@@ -1,22 +1,30 @@
 """Compiled fast path (numba, ``cache=True``): the per-joint arithmetic of one control step.
 
 The plain-numpy controllers (:mod:`ptc_ndof.controllers`) are the reference; the kernels here
-repeat the same equations, in the same order of floating-point operations, in compiled loops
-over the joints, writing into one pre-allocated workspace, so that a control step costs
+repeat their equations in compiled loops over the joints, writing into one pre-allocated
+workspace, so that a control step costs
 
-    one kernel call  →  one ``pin.rnea`` call  →  (PTC-RLC with Critic) one small kernel call
+    ptc_control  →  one ``pin.rnea`` call  →  ptc_critic   (PTC-RLC, Baseline)
+    ntsmc_control  →  one ``pin.rnea`` call               (NTSMC)
 
-and allocates nothing but the torque ``pin.rnea`` returns. Sums repeat numpy's pairwise
-summation (:func:`pairwise_sum`), so the only differences from the reference are the last-bit
-differences between numpy's vectorised ``exp``/``pow`` and the C library's (≈ 1 ulp on a few
-per cent of the calls); ``tests/test_kernels.py`` bounds the resulting torque difference.
+and allocates nothing but the torque ``pin.rnea`` returns. The order of floating-point
+operations is the reference's, sums included (numpy's pairwise summation, :func:`pairwise_sum`,
+:func:`_actor_update`), with two exceptions that round differently in the last bit: exp and
+pow (numpy's SIMD routines, libm's ``pow`` and this module's vectorised
+:func:`exp_nonpositive` are each within 1 ulp of one another), and the Actor's Gaussian on the
+grid (g_j, g_k), computed as exp(-d0²/2ω²)·exp(-d1²/2ω²) (2·nodes exponentials a joint
+instead of nodes²) rather than exp(-(d0² + d1²)/2ω²). With the default widths and centres the
+Critic's φ(e1) is exactly the Actor's e1-axis row (same formula, same inputs), computed once.
+``tests/test_kernels.py`` bounds the resulting torque difference (measured ~1e-14 of the peak
+torque).
 
-Workspace. Each compiled controller owns one float64 array ``fw`` and one int64 array ``iw``.
-``iw`` holds the sizes, flags and the step counter; ``fw`` holds the constants, gains, RBF
-centres, delay ring buffer, weights, diagnostics and scratch, in the order given by
-:func:`ptc_layout` / :func:`ntsmc_layout` (shared by the kernels and the Python side, which
-exposes named views of ``fw``: :class:`PTCWorkspace`, :class:`NTSMCWorkspace`). Two arrays
-instead of a dozen keep numba's per-call argument unboxing (≈ 0.1 µs per array) small.
+Workspace. Each compiled controller owns one float64 array ``fw``; its first words are an
+int64 header (``iw = fw[:I_LEN].view(np.int64)``: sizes, flags, the step counter, section
+offsets), then scalar constants, then the sections of :func:`ptc_layout` (gains, RBF centres,
+delay ring buffer, weights, diagnostics, scratch). The Python side exposes named views of it
+(:class:`PTCWorkspace`, :class:`NTSMCWorkspace`). One array instead of a dozen keeps numba's
+per-call argument handling (≈ 0.1 µs an array) small; kernels index it flat with unsigned
+integers (see ``U``).
 
 Also here: the true plant's disturbance and its semi-implicit Euler update
 (:func:`plant_forces`, :func:`euler_update`), used by :class:`ptc_ndof.plant.Plant` when no
