@@ -169,12 +169,12 @@ def test_projection_bound_holds_in_fast_path(robots: dict) -> None:
     assert np.all(norms <= 0.05 * (1 + 1e-12)) and np.any(norms > 0.04)
 
 
-@pytest.mark.parametrize("controller", ["ptc-rlc", "ntsmc"])
-def test_lockstep_continuous_joints(controller: str) -> None:
+def test_lockstep_continuous_joints() -> None:
     robot = ptc_ndof.load_robot("kinova")  # continuous joints: nq = 9, nv = 6
     assert robot.model.nq != robot.model.nv
-    fast, ref = _lockstep(robot, controller, Tc=1.0, duration=0.3)
-    assert_close(fast, ref, "tau")
+    for controller in ("ptc-rlc", "ntsmc"):
+        fast, ref = _lockstep(robot, controller, Tc=1.0, duration=0.3)
+        assert_close(fast, ref, "tau")
 
 
 # --- building, state, contracts -----------------------------------------------------------------
