@@ -1,9 +1,9 @@
 """PTC-RLC on the Franka Panda (7 DOF, fingers locked), against the Baseline without learning.
 
-The paper's gains with a faster Actor (η_a = 200) track the Panda's sine reference to ~2e-2 rad
-with a small robust gain k = 9.9; the Baseline with the same k is ~1 rad off, and needs k = 40
-(more torque activity, peaks near the effort limits) to come close. Learning lets the robust
-gain stay small: the paper's thesis on a real arm.
+PTC-RLC with the Panda's default gains (from ptc_ndof.suggest_gains: k = 13.9, a fast Actor)
+tracks the sine reference to ~2e-3 rad over 50 s; the Baseline with the paper's k = 9.9 is
+~1 rad off, and needs k = 40 (more torque activity, peaks near the effort limits) to come
+within ~2e-2. Learning lets the robust gain stay small: the paper's thesis on a real arm.
 
     python examples/panda_tracking.py                  # 20 s
     python examples/panda_tracking.py --duration 3 --out panda.png
@@ -31,8 +31,8 @@ def main(argv: list[str] | None = None) -> dict[str, dict[str, float]]:
     print(f"{robot.name}: {robot.nv} joints {robot.joint_names}")
     panda = ptc_ndof.Scenario(robot="panda", duration=args.duration)
     runs = {
-        "PTC-RLC (eta_a=200)": panda.with_params(controller="ptc-rlc", eta_a=200.0),
-        "Baseline (k=9.9)": panda.with_params(controller="baseline"),
+        "PTC-RLC (defaults)": panda.with_params(controller="ptc-rlc"),
+        "Baseline (k=9.9)": panda.with_params(controller="baseline", k=9.9),
         "Baseline (k=40)": panda.with_params(controller="baseline", k=40.0),
     }
     results = {label: scenario.run(progress=None, robot=robot)
@@ -45,7 +45,7 @@ def main(argv: list[str] | None = None) -> dict[str, dict[str, float]]:
         print(f"{label:<20}" + "".join(f"{row[key]:>14.4g}" for key in COLUMNS))
 
     if args.out is not None:
-        results["PTC-RLC (eta_a=200)"].plot(args.out)
+        results["PTC-RLC (defaults)"].plot(args.out)
         print(f"quick look written to {args.out}")
     return rows
 
