@@ -144,10 +144,9 @@ def test_plan_covers_figures_3_to_10():
         assert set(spec.runs) <= set(plan.runs)
 
 
-def test_panda_plan_uses_the_tuned_actor_and_a_high_gain_baseline():
+def test_panda_plan_uses_the_default_gains_and_a_high_gain_baseline():
     plan = figures.figure_plan("panda", duration=5.0)
-    ptc = plan.runs[f"PTC-RLC (η_a = {figures.NDOF_ETA_A:g})"]
-    assert ptc.controller_params["eta_a"] == figures.NDOF_ETA_A
+    assert plan.runs["PTC-RLC"].controller_params == {}  # the robot's default gains
     assert plan.runs[f"Baseline (k = {figures.NDOF_BASELINE_K:g})"].controller_params["k"] == 40
     assert all(f.name.startswith("fig_panda_") for f in plan.figures)
     assert figures.robot_slug("chain:6") == "chain6"

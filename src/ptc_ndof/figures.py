@@ -6,10 +6,10 @@ on a terminal) and writes the PNG files through :mod:`ptc_ndof.viz.plots`.
 
 The runs, on the robot's ``sine`` reference unless said otherwise:
 
-- PTC-RLC, Baseline (PTC-RLC with the Actor off) and NTSMC: Figures 3–6. On arms other than
-  the paper's two-link, PTC-RLC uses η_a = 200 (the paper's η_a = 10 learns too slowly on a
-  7-DOF arm; ALGORITHM.md §8) and a Baseline with k = 40 is added: the gain the Baseline needs
-  to match PTC-RLC's accuracy without learning.
+- PTC-RLC, Baseline (PTC-RLC with the Actor off) and NTSMC: Figures 3–6, each with the
+  robot's default gains (Table 1 on two-link, :func:`ptc_ndof.gains.default_gains` elsewhere).
+  On arms other than the two-link a Baseline with k = 40 is added: roughly the gain the
+  Baseline needs to come near PTC-RLC's accuracy without learning.
 - PTC-RLC on the ``high-frequency`` and ``step`` references (plus NTSMC on high-frequency,
   to check the paper's statement that it does worse there): Figures 7–9.
 - PTC-RLC with Tc ∈ {1, 1.5, 2} s over the first :data:`TC_SWEEP_DURATION` seconds: Figure 10.
@@ -35,8 +35,6 @@ TC_SWEEP = (1.0, 1.5, 2.0)
 """s, the predefined times of Figure 10."""
 TC_SWEEP_DURATION = 10.0
 """s, simulated time of the Tc-sweep runs (the deadlines all fall in the first 2 s)."""
-NDOF_ETA_A = 200.0
-"""Actor learning rate used for PTC-RLC on arms other than the two-link."""
 NDOF_BASELINE_K = 40.0
 """Robust gain of the extra Baseline on arms other than the two-link."""
 
@@ -122,9 +120,8 @@ def figure_plan(robot: str = "two-link", *, duration: float = 50.0, dt: float = 
 
     paper = robot == "two-link"
     base = Scenario(robot=robot, duration=duration, dt=dt, Tc=Tc)
-    tuned = {} if paper else {"eta_a": NDOF_ETA_A}
-    ptc_label = "PTC-RLC" if paper else f"PTC-RLC (η_a = {NDOF_ETA_A:g})"
-    compare = {ptc_label: base.with_params(controller="ptc-rlc", **tuned),
+    ptc_label = "PTC-RLC"
+    compare = {ptc_label: base.with_params(controller="ptc-rlc"),
                "Baseline": base.with_params(controller="baseline")}
     if not paper:
         compare[f"Baseline (k = {NDOF_BASELINE_K:g})"] = base.with_params(
