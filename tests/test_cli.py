@@ -27,11 +27,15 @@ def test_run_writes_the_npz(tmp_path, capsys):
     assert result.t.size == 1000 and result.meta["controller"] == "ctpd"
 
 
-def test_compare_prints_three_controllers(capsys):
-    assert main(["compare", "--duration", "1.5", "--quiet"]) == 0
+def test_compare_prints_three_controllers_and_writes_figures(capsys, tmp_path):
+    figs = tmp_path / "figs"
+    assert main(["compare", "--duration", "1.5", "--quiet", "--figures", str(figs)]) == 0
     out = capsys.readouterr().out
-    for name in ("ptc-rlc", "baseline", "ntsmc", "ss_rms", "torque_tv"):
+    for name in ("ptc-rlc", "baseline", "ntsmc", "ss_rms", "torque_tv", "figures:"):
         assert name in out
+    for png in ("compare_tracking_joint1.png", "compare_tracking_joint2.png",
+                "compare_error_norm.png", "compare_torques.png"):
+        assert (figs / png).stat().st_size > 10_000
 
 
 def test_param_override_reaches_the_controller(capsys):

@@ -50,7 +50,7 @@ def test_progress_only_on_an_interactive_terminal(monkeypatch, ci, tty, enabled,
 def test_run_and_compare_print_no_bar_when_not_a_tty(capsys, monkeypatch):
     monkeypatch.delenv("CI", raising=False)
     assert main(["run", "--duration", "0.2", "--json"]) == 0
-    assert main(["compare", "--duration", "0.2", "--json", "--controllers",
+    assert main(["compare", "--duration", "0.2", "--json", "--no-figures", "--controllers",
                  "ptc-rlc,ntsmc"]) == 0
     err = capsys.readouterr().err
     assert "it/s" not in err and "step/s" not in err and "%|" not in err
@@ -101,7 +101,8 @@ def test_cli_saves_the_partial_run_after_ctrl_c(monkeypatch, tmp_path, capsys):
         return result
 
     monkeypatch.setattr(Scenario, "run", run)
-    assert main(["compare", "--duration", "0.2", "--quiet", "--out", str(tmp_path)]) == 0
+    assert main(["compare", "--duration", "0.2", "--quiet", "--no-figures",
+                 "--out", str(tmp_path)]) == 0
     assert "interrupted during ptc-rlc" in capsys.readouterr().err
     saved = Result.load(tmp_path / "ptc-rlc.npz")
     assert saved.meta["status"] == "interrupted" and saved.t.size == 50

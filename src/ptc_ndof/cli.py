@@ -231,6 +231,30 @@ def _add_compare(sub: Any) -> None:
                    help="comma-separated controller names")
     p.add_argument("--json", action="store_true", help="print one JSON object per controller")
     p.add_argument("--out", default=None, help="directory to write one npz per controller")
+    p.add_argument("--figures", default="figures", metavar="DIR",
+                   help="directory for the comparison PNGs (tracking per joint, error norm, "
+                   "torques); default: figures/")
+    p.add_argument("--no-figures", action="store_true", help="write no figures")
+
+
+def _compare_figures(results: dict[str, Any], out: Path) -> list[Path]:
+    """Tracking per joint (at most 7), ‖e1‖ with Tc, torques: the paper's Figs 3-6."""
+    import matplotlib.pyplot as plt
+
+    from ptc_ndof.viz import plots
+
+    out.mkdir(parents=True, exist_ok=True)
+    n = next(iter(results.values())).n
+    written = []
+    for joint in range(min(n, 7)):
+        path = out / f"compare_tracking_joint{joint + 1}.png"
+        plt.close(plots.plot_tracking(results, joint, path))
+        written.append(path)
+    for name, draw in (("error_norm", plots.plot_error_norm), ("torques", plots.plot_torques)):
+        path = out / f"compare_{name}.png"
+        plt.close(draw(results, path))
+        written.append(path)
+    return written
 
 
 def _cmd_compare(args: argparse.Namespace) -> int:
@@ -239,6 +263,7 @@ def _cmd_compare(args: argparse.Namespace) -> int:
 
     names = [c.strip() for c in args.controllers.split(",") if c.strip()]
     rows: dict[str, dict[str, Any]] = {}
+    results: dict[str, Any] = {}
     bar = progress_bar(len(names), False if args.quiet else None, desc="compare")
     try:
         for name in names:
@@ -249,6 +274,7 @@ def _cmd_compare(args: argparse.Namespace) -> int:
                 scenario = scenario.with_params(controller_params={})
             result = _run_reporting(scenario, args)
             rows[name] = metrics.summary(result)
+            results[name] = result
             if args.out:
                 result.save(Path(args.out) / f"{name}.npz")
             if bar is not None:
@@ -266,6 +292,10 @@ def _cmd_compare(args: argparse.Namespace) -> int:
         first = _scenario(args, controller=names[0])
         print(f"{first.robot} · {first.reference} · {first.duration:g} s · Tc = {first.Tc:g} s")
         print(_table(rows))
+    if not args.no_figures and results:
+        written = _compare_figures(results, Path(args.figures))
+        if not args.json:
+            print(f"figures: {', '.join(str(p) for p in written)}")
     return 0
 
 
