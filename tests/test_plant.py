@@ -79,3 +79,12 @@ def test_gravity_compensation_holds_the_arm(two_link):
 def test_payload_adds_mass(panda):
     plant = Plant(panda, PlantParams(payload=2.0), 1e-3)
     assert plant.robot.total_mass() == pytest.approx(panda.total_mass() + 2.0)
+
+
+def test_generated_chains_get_the_light_plant_by_default():
+    import ptc_ndof
+    from ptc_ndof.plant import default_plant_params
+
+    for spec in ("chain:3", "chain-6"):
+        assert default_plant_params(ptc_ndof.load_robot(spec)) == PlantParams.for_chain(), spec
+    assert default_plant_params(ptc_ndof.load_robot("two-link")) == PlantParams.paper()

@@ -151,11 +151,11 @@ class PlantParams:
 
 
 def default_plant_params(robot: Robot) -> PlantParams:
-    """The paper's disturbance on ``two-link``, :meth:`PlantParams.for_chain` on ``chain:N``,
-    :meth:`PlantParams.for_arm` elsewhere."""
+    """The paper's disturbance on ``two-link``, :meth:`PlantParams.for_chain` on the generated
+    chains (``chain:N`` and the shipped ``chain-6``), :meth:`PlantParams.for_arm` elsewhere."""
     if robot.spec == "two-link":
         return PlantParams.paper()
-    if robot.spec.startswith("chain:"):
+    if robot.spec.startswith(("chain:", "chain-")):
         return PlantParams.for_chain()
     return PlantParams.for_arm()
 
