@@ -35,6 +35,7 @@ import pinocchio as pin
 from ptc_ndof._types import Gain
 from ptc_ndof.errors import ParameterError, ShapeError
 from ptc_ndof.robot import Robot
+from ptc_ndof.validation import has_text, per_joint
 
 INTEGRATORS = ("euler", "rk4")
 
@@ -407,9 +408,7 @@ def _number(value: object) -> float | None:
 def _nonnegative(name: str, value: object) -> np.ndarray:
     """A number or sequence of numbers, all finite and ≥ 0, as a float array."""
     try:
-        if isinstance(value, (str, bytes)) or (
-                isinstance(value, (list, tuple)) and any(isinstance(v, (str, bytes))
-                                                         for v in value)):
+        if has_text(value):
             raise TypeError("text")
         arr = np.asarray(value, dtype=float)
     except (TypeError, ValueError) as exc:
@@ -423,11 +422,5 @@ def _nonnegative(name: str, value: object) -> np.ndarray:
 
 
 def _per_joint(name: str, value: Gain, n: int) -> np.ndarray:
-    arr = _nonnegative(name, value)
-    if arr.ndim == 0:
-        arr = np.full(n, float(arr))
-    if arr.shape != (n,):
-        raise ShapeError(f"plant {name} has {arr.size} values; give one number or {n}")
-    if not np.all(np.isfinite(arr)) or np.any(arr < 0):
-        raise ParameterError(f"plant {name} must be finite and ≥ 0, got {value!r}")
-    return arr
+    """A plant coefficient as (n,) finite values ≥ 0."""
+    return per_joint(f"plant {name}", value, n, allow_zero=True)

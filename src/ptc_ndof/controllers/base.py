@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import math
 from abc import ABC, abstractmethod
 from dataclasses import asdict, fields
 from typing import Any, ClassVar
@@ -10,8 +9,12 @@ from typing import Any, ClassVar
 import numpy as np
 import pinocchio as pin
 
-from ptc_ndof.errors import ParameterError, ShapeError
+from ptc_ndof.errors import ParameterError
 from ptc_ndof.robot import Robot
+from ptc_ndof.validation import per_joint, positive_scalar
+
+__all__ = ["Controller", "NominalModel", "check_backend", "make_params", "per_joint",
+           "positive_scalar"]
 
 
 class NominalModel:
@@ -124,30 +127,6 @@ def make_params(cls: type, values: dict[str, Any]) -> Any:
     return cls(**values)
 
 
-def per_joint(name: str, value: Any, n: int, *, positive: bool = True,
-              allow_zero: bool = False) -> np.ndarray:
-    """Broadcast a scalar or length-n gain to an (n,) float array, with a clear error."""
-    try:
-        if _has_text(value):
-            raise TypeError("text is not a number")
-        arr = np.asarray(value, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise ParameterError(f"{name} must be a number or a list of {n} numbers, got {value!r}") \
-            from exc
-    if arr.ndim == 0:
-        arr = np.full(n, float(arr))
-    elif arr.shape != (n,):
-        raise ShapeError(
-            f"{name} has {arr.size} values but the robot has {n} joints; give one number or {n}"
-        )
-    if not np.all(np.isfinite(arr)):
-        raise ParameterError(f"{name} must be finite, got {value!r}")
-    if positive and (np.any(arr < 0) if allow_zero else np.any(arr <= 0)):
-        bound = "≥ 0" if allow_zero else "> 0"
-        raise ParameterError(f"{name} must be {bound} for every joint, got {value!r}")
-    return arr
-
-
 BACKENDS = ("numba", "numpy")
 
 
@@ -158,32 +137,6 @@ def check_backend(backend: Any) -> None:
             f"backend must be one of {BACKENDS} (numba: compiled fast path, numpy: the "
             f"reference), got {backend!r}"
         )
-
-
-def positive_scalar(name: str, value: Any, unit: str = "") -> float:
-    """A finite float > 0, or ParameterError naming it (text and booleans are not numbers)."""
-    try:
-        if isinstance(value, (str, bytes, bool, np.bool_)):
-            raise TypeError("not a number")
-        x = float(value)
-    except (TypeError, ValueError) as exc:
-        raise ParameterError(
-            f"{name} must be a number (int or float, not {type(value).__name__}), got {value!r}"
-        ) from exc
-    if not (math.isfinite(x) and x > 0):
-        raise ParameterError(f"{name} must be finite and > 0{(' ' + unit) if unit else ''}, "
-                             f"got {value!r}")
-    return x
-
-
-def _has_text(value: Any) -> bool:
-    """True for a string or a (nested) sequence holding one: numpy would parse "9.9" silently."""
-    if isinstance(value, (str, bytes)):
-        return True
-    if isinstance(value, (list, tuple)):
-        return any(_has_text(v) for v in value)
-    return isinstance(value, np.ndarray) and value.dtype.kind in "SUO" and any(
-        _has_text(v) for v in value.ravel().tolist())
 
 
 def _jsonable(d: dict[str, Any]) -> dict[str, Any]:
