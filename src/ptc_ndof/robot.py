@@ -239,10 +239,9 @@ class Robot:
         (cos θ, sin θ). The conversion is ``pin.integrate(model, neutral, angles)``.
         """
         angles = np.asarray(angles, dtype=float)
-        if self.is_euclidean:
-            return angles + pin.neutral(self.model) if angles.ndim == 1 else angles + pin.neutral(
-                self.model)[None, :]
         q0 = pin.neutral(self.model)
+        if self.is_euclidean:
+            return angles + q0  # broadcasts over a (T, nv) trajectory too
         if angles.ndim == 1:
             return pin.integrate(self.model, q0, angles)
         return np.stack([pin.integrate(self.model, q0, a) for a in angles])
