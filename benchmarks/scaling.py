@@ -15,7 +15,7 @@ import argparse
 import json
 import sys
 
-from ptc_ndof import bench
+from ptc_ndof.studies import bench
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -56,7 +56,7 @@ class SquareWave:
 def cases() -> dict[str, Scenario]:
     """The README's five worlds."""
     two_link = ptc_ndof.load_robot("two-link")
-    target = ptc_ndof.references.step_target(two_link)
+    target = ptc_ndof.simulation.references.step_target(two_link)
     return {
         "paper case (two-link, Table 1)": Scenario(duration=10.0),
         "Panda": Scenario(robot="panda", duration=8.0),

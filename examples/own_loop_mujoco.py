@@ -12,7 +12,7 @@ import mujoco
 import numpy as np
 
 from ptc_ndof import Scenario
-from ptc_ndof.robots import shipped_path
+from ptc_ndof.model import shipped_path
 
 seconds = float(sys.argv[1]) if len(sys.argv) > 1 else 10.0
 model = mujoco.MjModel.from_xml_path(str(shipped_path("two-link")))  # your simulator

@@ -33,7 +33,7 @@ def default_urdf() -> Path:
     """robots/chain_6.urdf of this repository, or a freshly generated 6-link chain."""
     if DEFAULT_URDF.is_file():
         return DEFAULT_URDF
-    from ptc_ndof.robots import chain
+    from ptc_ndof.model import chain
 
     return chain(6)
 

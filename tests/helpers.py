@@ -14,7 +14,7 @@ from typing import Any
 import numpy as np
 
 import ptc_ndof
-import ptc_ndof.robots
+import ptc_ndof.model
 from ptc_ndof import Robot, load_robot
 from ptc_ndof.errors import (
     ParameterError,
@@ -25,7 +25,7 @@ from ptc_ndof.errors import (
     UnknownNameError,
     URDFError,
 )
-from ptc_ndof.result import Result
+from ptc_ndof.simulation.result import Result
 
 # -- bad inputs: one table for the API (test_scenario) and the CLI (test_cli) -------------
 
@@ -55,7 +55,7 @@ not_callable = 3.0
 """
 
 
-TWO_LINK_URDF = ptc_ndof.robots.shipped_path("two-link")
+TWO_LINK_URDF = ptc_ndof.model.shipped_path("two-link")
 
 
 _REFERENCES: dict[str, Any] = {}

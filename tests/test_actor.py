@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from ptc_ndof.actor import Actor
-from ptc_ndof.critic import Critic
-from ptc_ndof.rbf import grid_centres
+from ptc_ndof.laws.actor import Actor
+from ptc_ndof.laws.critic import Critic
+from ptc_ndof.laws.rbf import grid_centres
 
 
 def test_actor_update_is_gradient_of_the_lyapunov_law():

@@ -1,11 +1,11 @@
 """Architecture rules of src/ptc_ndof, checked on the source (``ast``), without importing it.
 
-- no import cycle between modules (imports executed at import time: module level, outside
-  ``if TYPE_CHECKING:``; an import inside a function runs later and cannot deadlock);
+- no import cycle between modules, counting imports inside functions too (only
+  ``if TYPE_CHECKING:`` blocks are left out: they never run);
+- every part (a top-level package or module) imports only the parts its rule in
+  :data:`ALLOWED` lists, inside functions too: arrows point down, as docs/design.md draws them;
+- every part's ``__init__`` has a docstring saying what it is;
 - no module over 500 lines;
-- the maths modules (surface, reaching, rbf, actor, critic) import no robot, plant, simulation,
-  viewer or command-line code, not even inside a function;
-- the data type :mod:`ptc_ndof.result` does not import the viewer at import time;
 - every exception and warning class is defined in :mod:`ptc_ndof.errors`, one name each.
 """
 
@@ -20,22 +20,36 @@ import pytest
 SRC = Path(__file__).resolve().parents[1] / "src"
 PACKAGE = SRC / "ptc_ndof"
 MAX_LINES = 500
-MATHS = ("surface", "reaching", "rbf", "actor", "critic")
-APPLICATION = (
-    "robot",
-    "robots",
-    "plant",
-    "simulate",
-    "scenario",
-    "sweep",
-    "viz",
-    "cli",
-    "bench",
-    "figures",
-    "studies",
-    "certify",
-    "kernels",
-)
+MATHS = ("surface", "reaching", "rbf", "actor", "critic", "regressor")
+
+# Each part → the parts it may import (itself always). The tooling is below everything; the
+# command line above everything; the root package re-exports the public API.
+_TOOLING = {"errors", "support"}
+ALLOWED: dict[str, set[str]] = {
+    "errors": set(),
+    "support": {"errors"},
+    "numerics": set(),
+    "model": _TOOLING,
+    "laws": _TOOLING | {"numerics"},
+    "controllers": _TOOLING | {"numerics", "laws", "model"},
+    "plant": _TOOLING | {"numerics", "model"},
+    "simulation": _TOOLING | {"numerics", "model", "controllers", "plant"},
+    "design": _TOOLING | {"model", "laws", "controllers", "plant", "simulation"},
+    "scenario": _TOOLING | {"model", "controllers", "plant", "simulation", "design"},
+    "viz": _TOOLING | {"model", "controllers", "simulation"},
+    "studies": _TOOLING
+    | {"model", "laws", "controllers", "plant", "simulation", "design", "scenario", "viz"},
+    "cli": _TOOLING
+    | {"root", "model", "controllers", "plant", "simulation", "design", "scenario", "viz"}
+    | {"studies"},
+    # the pre-layout module paths users may import: each re-exports one part
+    "gains": {"design"},
+    "result": {"simulation"},
+    "__main__": {"cli"},
+    "root": _TOOLING
+    | {"model", "laws", "controllers", "plant", "simulation", "design", "scenario", "viz"}
+    | {"studies"},
+}
 EXCEPTION_BASES = ("Exception", "BaseException", "Warning")
 
 
@@ -149,18 +163,54 @@ def _errors_module_classes() -> set[str]:
 
 def test_the_graph_sees_the_package() -> None:
     graph = {m: _imports(m, lazy=False) for m in _modules()}
-    assert "ptc_ndof.robots.registry" in graph["ptc_ndof.robots"]
-    assert "ptc_ndof.errors" in graph["ptc_ndof.robots.registry"]
-    assert "ptc_ndof.metrics" in graph["ptc_ndof"]  # `from ptc_ndof import metrics`
-    # robot.py imports the registry inside functions (and under TYPE_CHECKING) only
-    assert "ptc_ndof.robots" in _imports("ptc_ndof.robot", lazy=True)
-    assert "ptc_ndof.robots" not in _imports("ptc_ndof.robot", lazy=False)
+    assert "ptc_ndof.model.registry" in graph["ptc_ndof.model"]
+    assert "ptc_ndof.errors" in graph["ptc_ndof.model.registry"]
+    # `from ptc_ndof.simulation import metrics` names the module
+    assert "ptc_ndof.simulation.metrics" in graph["ptc_ndof"]
+    # robot.py imports the registry inside a function (and under TYPE_CHECKING) only
+    assert "ptc_ndof.model.registry" in _imports("ptc_ndof.model.robot", lazy=True)
+    assert "ptc_ndof.model.registry" not in _imports("ptc_ndof.model.robot", lazy=False)
     assert _cycles({"a": {"b"}, "b": {"c"}, "c": {"a"}, "d": {"a"}}) == [["a", "b", "c"]]
 
 
+def _part(module: str) -> str:
+    """The part a module belongs to: its top-level package or module under ptc_ndof."""
+    parts = module.split(".")
+    return parts[1] if len(parts) > 1 else "root"
+
+
 def test_no_import_cycle() -> None:
-    graph = {m: _imports(m, lazy=False) for m in _modules()}
+    """No circle, counting imports inside functions (only TYPE_CHECKING blocks are left out)."""
+    graph = {m: _imports(m, lazy=True) for m in _modules()}
     assert _cycles(graph) == []
+
+
+def test_every_part_has_a_rule() -> None:
+    assert {_part(m) for m in _modules()} <= set(ALLOWED)
+
+
+@pytest.mark.parametrize("name", sorted(_modules()))
+def test_imports_point_down(name: str) -> None:
+    """A module imports only its own part and the parts its part's rule allows."""
+    own = _part(name)
+    allowed = ALLOWED[own] | {own}
+    wrong = sorted(m for m in _imports(name, lazy=True) if _part(m) not in allowed)
+    assert wrong == [], f"{name} ({own}) may import only {sorted(allowed)}; it imports {wrong}"
+
+
+@pytest.mark.parametrize(
+    "name", sorted(m for m, p in _modules().items() if p.name == "__init__.py" and "." in m)
+)
+def test_every_package_says_what_it_is(name: str) -> None:
+    doc = ast.get_docstring(_tree(name))
+    assert doc and len(doc.split()) >= 12, f"{name}/__init__.py needs a one-paragraph docstring"
+
+
+def test_the_rules_catch_a_circle_and_an_upward_import() -> None:
+    """The checks can fail: a made-up circle is found and an upward arrow is not allowed."""
+    assert _cycles({"x": {"y"}, "y": {"x"}}) == [["x", "y"]]
+    assert "scenario" not in ALLOWED["design"] and "viz" not in ALLOWED["simulation"]
+    assert "plant" not in ALLOWED["controllers"] and "controllers" not in ALLOWED["plant"]
 
 
 # Modules being split right now by another change (issue 10); remove an entry once it is done.
@@ -183,14 +233,13 @@ def test_module_under_500_lines(name: str) -> None:
 
 @pytest.mark.parametrize("name", MATHS)
 def test_maths_modules_import_no_application_code(name: str) -> None:
-    forbidden = {
-        m for m in _imports(f"ptc_ndof.{name}", lazy=True) if m.split(".")[1] in APPLICATION
-    }
-    assert forbidden == set()
+    outside = {_part(m) for m in _imports(f"ptc_ndof.laws.{name}", lazy=True)} - {"laws"}
+    assert outside <= _TOOLING | {"numerics"}
 
 
-def test_result_does_not_import_the_viewer_at_import_time() -> None:
-    assert not {m for m in _imports("ptc_ndof.result", lazy=False) if m.startswith("ptc_ndof.viz")}
+def test_result_does_not_import_the_viewer() -> None:
+    imported = _imports("ptc_ndof.simulation.result", lazy=True)
+    assert not {m for m in imported if m.startswith("ptc_ndof.viz")}
 
 
 def test_exceptions_and_warnings_live_in_errors() -> None:

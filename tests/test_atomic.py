@@ -13,10 +13,10 @@ import sys
 import numpy as np
 import pytest
 
-from ptc_ndof.atomic import atomic_write, check_writable, write_text
 from ptc_ndof.errors import OutputError, PtcError, VisualizationError
-from ptc_ndof.result import ARRAYS, Result
-from ptc_ndof.sweep import SweepTable
+from ptc_ndof.simulation.result import ARRAYS, Result
+from ptc_ndof.studies.sweep import SweepTable
+from ptc_ndof.support.atomic import atomic_write, check_writable, write_text
 
 
 def _result(seed: int, steps: int = 40_000) -> Result:
@@ -106,7 +106,7 @@ def test_a_failing_table_write_keeps_the_previous_csv(tmp_path, monkeypatch) -> 
             raise OSError(errno.ENOSPC, "No space left on device")
         return str(value)
 
-    monkeypatch.setattr(sys.modules["ptc_ndof.sweep.table"], "csv_cell", cell)
+    monkeypatch.setattr(sys.modules["ptc_ndof.studies.sweep.table"], "csv_cell", cell)
     with pytest.raises(OutputError, match=r"sweep\.csv"):
         SweepTable(rows[:3] * 3, ("Tc",)).to_csv(path)
     assert path.read_bytes() == before

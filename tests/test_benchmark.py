@@ -11,10 +11,10 @@ import pytest
 
 import ptc_ndof
 from ptc_ndof import metrics
-from ptc_ndof.benchmark import AXES, METRIC_COLUMNS, benchmark, parse_specs, save_table
 from ptc_ndof.cli import main
 from ptc_ndof.errors import MissingDependencyError, ParameterError, UnknownNameError
-from ptc_ndof.sweep import TIMINGS, SweepTable
+from ptc_ndof.studies.benchmark import AXES, METRIC_COLUMNS, benchmark, parse_specs, save_table
+from ptc_ndof.studies.sweep import TIMINGS, SweepTable
 
 ABSURD = "ctpd:kp=1e12:kd=1e9"  # diverges on the first step
 TINY = dict(robots="two-link", controllers=f"ctpd,slotine-li,{ABSURD}", duration=0.5, Tc=0.25)
@@ -128,7 +128,7 @@ def test_bad_robot_reference_backend():
 
 
 @pytest.mark.skipif(
-    importlib.util.find_spec("ptc_ndof.tune") is not None, reason="the tuner exists"
+    importlib.util.find_spec("ptc_ndof.studies.tune") is not None, reason="the tuner exists"
 )
 def test_tuned_without_the_tuner_says_so():
     with pytest.raises(MissingDependencyError, match="tuner"):
@@ -136,7 +136,8 @@ def test_tuned_without_the_tuner_says_so():
 
 
 @pytest.mark.skipif(
-    importlib.util.find_spec("ptc_ndof.tune") is None or importlib.util.find_spec("optuna") is None,
+    importlib.util.find_spec("ptc_ndof.studies.tune") is None
+    or importlib.util.find_spec("optuna") is None,
     reason="no tuner",
 )
 def test_tuned_gains_are_a_second_row_per_controller():

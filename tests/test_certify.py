@@ -10,8 +10,8 @@ import pinocchio as pin
 import pytest
 
 from ptc_ndof import Scenario, certify
-from ptc_ndof.certify import uncertainty_residual
 from ptc_ndof.cli import main
+from ptc_ndof.design.certify import uncertainty_residual
 from ptc_ndof.errors import ParameterError
 
 
@@ -73,7 +73,7 @@ def test_cli_run_certify_prints_the_certificate(capsys):
 
 
 def test_certify_lists_the_reaching_law_controllers_from_the_registry():
-    from ptc_ndof.certify import certifiable
+    from ptc_ndof.design.certify import certifiable
 
     assert set(certifiable()) >= {"ptc-rlc", "baseline"}
     assert "ntsmc" not in certifiable() and "ctpd" not in certifiable()

@@ -95,7 +95,7 @@ def test_console_script_error_has_no_traceback():
 
 def test_help_shows_the_defaults_of_the_dataclasses(capsys):
     from ptc_ndof.scenario import Scenario
-    from ptc_ndof.simulate import DivergenceGuard
+    from ptc_ndof.simulation.loop import DivergenceGuard
 
     assert main(["run", "--help"]) == 0
     out = " ".join(capsys.readouterr().out.split())

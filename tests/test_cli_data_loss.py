@@ -10,8 +10,8 @@ import pytest
 
 from ptc_ndof.cli import main
 from ptc_ndof.errors import OutputError
-from ptc_ndof.result import Result
 from ptc_ndof.scenario import Scenario
+from ptc_ndof.simulation.result import Result
 
 
 @pytest.fixture()
@@ -170,7 +170,7 @@ def test_figures_and_view_outputs_are_checked_before_the_run(
 ) -> None:
     import functools
 
-    import ptc_ndof.figures as figures
+    import ptc_ndof.studies.figures as figures
 
     @functools.wraps(figures.generate)  # the same signature: --help reads its defaults
     def generate(*args, **kwargs):

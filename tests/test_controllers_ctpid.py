@@ -12,8 +12,8 @@ from ptc_ndof.controllers.ctpd import CTPD
 from ptc_ndof.controllers.ctpid import CTPID
 from ptc_ndof.errors import ParameterError, PtcError, ShapeError
 from ptc_ndof.plant import Plant, PlantParams
-from ptc_ndof.references import make_reference
-from ptc_ndof.simulate import simulate
+from ptc_ndof.simulation.loop import simulate
+from ptc_ndof.simulation.references import make_reference
 
 
 @pytest.fixture(scope="module")

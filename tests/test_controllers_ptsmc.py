@@ -11,8 +11,8 @@ import ptc_ndof
 from ptc_ndof.controllers.ptsmc import PTSMC
 from ptc_ndof.errors import ParameterError, PtcError
 from ptc_ndof.plant import Plant, PlantParams
-from ptc_ndof.references import make_reference
-from ptc_ndof.simulate import simulate
+from ptc_ndof.simulation.loop import simulate
+from ptc_ndof.simulation.references import make_reference
 
 
 @pytest.fixture(scope="module")

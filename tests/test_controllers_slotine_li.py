@@ -9,15 +9,15 @@ import pytest
 import ptc_ndof
 from ptc_ndof.controllers.slotine_li import SlotineLi
 from ptc_ndof.errors import ParameterError, PtcError, ShapeError
-from ptc_ndof.plant import Plant, PlantParams
-from ptc_ndof.references import make_reference
-from ptc_ndof.regressor import (
+from ptc_ndof.laws.regressor import (
     SlotineLiRegressor,
     from_pseudo_inertia,
     inertial_parameters,
     pseudo_inertia,
 )
-from ptc_ndof.simulate import simulate
+from ptc_ndof.plant import Plant, PlantParams
+from ptc_ndof.simulation.loop import simulate
+from ptc_ndof.simulation.references import make_reference
 
 
 @pytest.fixture(scope="module")
@@ -127,7 +127,9 @@ def test_adaptation_shrinks_the_parameter_error_in_excited_directions(two_link):
     assert np.linalg.norm(excited.T @ err) < 0.2 * np.linalg.norm(excited.T @ err0)
     # and it tracks better than the same law with θ̂ frozen at the nominal values
     frozen = _ideal_run(two_link, SlotineLi.build(nominal, gamma=0.0), 6.0)
-    assert ptc_ndof.metrics.ss_rms(result, 3.0) < 0.2 * ptc_ndof.metrics.ss_rms(frozen, 3.0)
+    assert ptc_ndof.simulation.metrics.ss_rms(
+        result, 3.0
+    ) < 0.2 * ptc_ndof.simulation.metrics.ss_rms(frozen, 3.0)
 
 
 def test_reset_restores_theta0(two_link):

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from ptc_ndof.critic import Critic
+from ptc_ndof.laws.critic import Critic
 
 
 def test_critic_residual_and_regressor():

@@ -9,9 +9,9 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from ptc_ndof.disturbance import Disturbance, describe
 from ptc_ndof.errors import DisturbanceError
 from ptc_ndof.plant import Plant, PlantParams, make_plant
+from ptc_ndof.plant.disturbance import Disturbance, describe
 from ptc_ndof.scenario import Scenario
 
 QUIET = {"viscous": 0.0, "coulomb": 0.0, "amplitude": 0.0}

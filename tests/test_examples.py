@@ -103,7 +103,7 @@ def test_your_own_urdf_default_and_generated_chain(tmp_path):
     }
     assert 0 < metrics["ss_rms"] < 1.0 and math.isfinite(metrics["peak_torque"])
 
-    from ptc_ndof.robots import chain
+    from ptc_ndof.model import chain
 
     urdf = chain(3, path=tmp_path / "arm3.urdf")
     out = _run("your_own_urdf.py", str(urdf), "--duration", "0.5", cwd=tmp_path)

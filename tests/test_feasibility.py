@@ -9,8 +9,8 @@ import pytest
 
 from ptc_ndof import Scenario, metrics
 from ptc_ndof.cli import main
+from ptc_ndof.design.feasibility import check_plant, check_scenario, warn_if_infeasible
 from ptc_ndof.errors import FeasibilityWarning, PtcWarning
-from ptc_ndof.feasibility import check_plant, check_scenario, warn_if_infeasible
 
 pytest.importorskip("example_robot_data")
 
@@ -78,7 +78,7 @@ def test_a_fast_reference_breaks_the_velocity_limit() -> None:
 
 
 def test_unchecked_result_has_nan_feasible() -> None:
-    from ptc_ndof.result import Result
+    from ptc_ndof.simulation.result import Result
 
     z = np.zeros((3, 2))
     r = Result(

@@ -1,4 +1,4 @@
-"""Tests of the plots (ptc_ndof.viz.plots), the figure suite (ptc_ndof.figures) and
+"""Tests of the plots (ptc_ndof.viz.plots), the figure suite (ptc_ndof.studies.figures) and
 ``ptc-ndof figures``. Runs are short (≤ 1 s simulated); the figures' content is checked through
 the returned matplotlib objects, the files through their PNG signature."""
 
@@ -12,10 +12,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from ptc_ndof import figures
 from ptc_ndof.cli import main
 from ptc_ndof.errors import ParameterError, VisualizationError
 from ptc_ndof.scenario import Scenario
+from ptc_ndof.studies import figures
 from ptc_ndof.viz import plots
 
 PNG = b"\x89PNG\r\n\x1a\n"
@@ -47,7 +47,8 @@ def _vlines(ax) -> list[float]:
 
 def test_import_ptc_ndof_imports_neither_matplotlib_nor_meshcat():
     code = (
-        "import sys, ptc_ndof, ptc_ndof.figures; ptc_ndof.viz.save_html, ptc_ndof.viz.show; "
+        "import sys, ptc_ndof, ptc_ndof.studies.figures; "
+        "ptc_ndof.viz.save_html, ptc_ndof.viz.show; "
         "assert 'matplotlib' not in sys.modules, 'matplotlib imported'; "
         "assert 'meshcat' not in sys.modules, 'meshcat imported'"
     )

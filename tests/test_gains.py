@@ -6,9 +6,14 @@ import numpy as np
 import pytest
 from helpers import robot
 
-from ptc_ndof.gains import actor_feature_norm, default_gains, suggest_gains, uncertainty_bound
+from ptc_ndof.design.gains import (
+    actor_feature_norm,
+    default_gains,
+    suggest_gains,
+    uncertainty_bound,
+)
+from ptc_ndof.laws.reaching import gain_threshold
 from ptc_ndof.plant import PlantParams
-from ptc_ndof.reaching import gain_threshold
 
 
 def test_uncertainty_bound_is_zero_for_an_exact_model_and_scales_with_the_mismatch() -> None:

@@ -11,9 +11,14 @@ import pytest
 
 import ptc_ndof
 from ptc_ndof import Scenario, metrics
+from ptc_ndof.design.gains import (
+    acceleration_ratio,
+    default_gains,
+    suggest_gains,
+    uncertainty_bound,
+)
 from ptc_ndof.errors import ParameterError
-from ptc_ndof.gains import acceleration_ratio, default_gains, suggest_gains, uncertainty_bound
-from ptc_ndof.reaching import gain_threshold
+from ptc_ndof.laws.reaching import gain_threshold
 
 SHORT = 2 * math.pi
 

@@ -34,15 +34,15 @@ import numpy as np
 import pytest
 
 import ptc_ndof
-from ptc_ndof import kernels
-from ptc_ndof.controllers import make_controller
+from ptc_ndof.controllers import kernels, make_controller
 from ptc_ndof.controllers.compiled import NumbaNtsmcStepper, NumbaPtcStepper
 from ptc_ndof.controllers.ntsmc import NTSMC, NumpyNtsmcStepper
 from ptc_ndof.controllers.ptc_rlc import PTCRLC, Baseline, NumpyPtcStepper, PTCParams
 from ptc_ndof.errors import ParameterError
 from ptc_ndof.plant import Plant
 from ptc_ndof.scenario import Scenario
-from ptc_ndof.simulate import simulate
+from ptc_ndof.simulation import warmup
+from ptc_ndof.simulation.loop import simulate
 
 TOL = 1e-12
 DURATION = 2.0
@@ -244,7 +244,7 @@ def test_kernels_do_not_allocate() -> None:
 import numpy as np, ptc_ndof
 from numba import njit
 from numba.core.runtime import rtsys
-from ptc_ndof import kernels
+from ptc_ndof.controllers import kernels
 from ptc_ndof.scenario import Scenario
 
 @njit
@@ -324,7 +324,7 @@ def test_baseline_defaults_override_given_params(robots: dict) -> None:
 
 
 def test_workspace_sections_tile_the_buffer(robots: dict) -> None:
-    from ptc_ndof.kernels.layout import PtcSection
+    from ptc_ndof.controllers.kernels.layout import PtcSection
 
     ctrl = make_controller("ptc-rlc", robots["two-link"].scaled(1.8), critic_nodes=7, Tc=1.0)
     work = ctrl.stepper.work
@@ -349,7 +349,7 @@ def test_ntsmc_pickle_round_trip(robots: dict) -> None:
 
 
 def test_exp_nonpositive_within_one_ulp() -> None:
-    from ptc_ndof.kernels.numerics import exp_nonpositive
+    from ptc_ndof.numerics.fastmath import exp_nonpositive
 
     rng = np.random.default_rng(0)
     x = np.concatenate([-rng.random(20000), rng.uniform(-708.39, 0.0, 20000), [0.0, -0.0]])
@@ -429,15 +429,15 @@ def test_simulate_logs_each_step(robots: dict) -> None:
 
 
 def test_second_process_loads_the_cache() -> None:
-    kernels.warm_up_all()  # this process compiled (or loaded) every kernel into the cache
+    warmup.warm_up_all()  # this process compiled (or loaded) every kernel into the cache
     probe = (
-        "import json; from ptc_ndof import kernels; kernels.warm_up_all(); "
+        "import json; from ptc_ndof.simulation import warmup; warmup.warm_up_all(); "
         "print(json.dumps([sum(sum(d.stats.cache_misses.values()) for d in "
-        "kernels.DISPATCHERS), sum(sum(d.stats.cache_hits.values()) for d in "
-        "kernels.DISPATCHERS)]))"
+        "warmup.dispatchers()), sum(sum(d.stats.cache_hits.values()) for d in "
+        "warmup.dispatchers())]))"
     )
     out = subprocess.run(
         [sys.executable, "-c", probe], check=True, capture_output=True, text=True
     ).stdout
     misses, hits = json.loads(out.strip().splitlines()[-1])
-    assert misses == 0 and hits == len(kernels.DISPATCHERS)
+    assert misses == 0 and hits == len(warmup.dispatchers())

@@ -12,7 +12,7 @@ import pytest
 import ptc_ndof
 from ptc_ndof import Scenario, metrics
 from ptc_ndof.errors import ParameterError, SimulationDiverged
-from ptc_ndof.reaching import cap_reaching, reaching_law, sampled_slope_limit
+from ptc_ndof.laws.reaching import cap_reaching, reaching_law, sampled_slope_limit
 
 TOL = 1e-12
 
@@ -103,7 +103,7 @@ def test_antiwindup_keeps_the_actor_from_winding_up() -> None:
     """A limit far below the task (8 N·m, the shoulder needs 19.6): without anti-windup the
     shoulder's Actor weights grow (measured ‖W‖ 9.5 after 3 s); with it they stay ~0 (3e-3),
     since the shoulder is clipped the whole time and s pushes the same way."""
-    from ptc_ndof.simulate import simulate
+    from ptc_ndof.simulation.loop import simulate
 
     norms = {}
     for flag in (True, False):

@@ -17,10 +17,10 @@ import pytest
 from ptc_ndof import Scenario, load_robot, metrics
 from ptc_ndof.cli import main
 from ptc_ndof.errors import ParameterError, ResourceLimitError, ResultFileError
-from ptc_ndof.limits import MEMORY_ENV, format_bytes, max_memory, parse_size
+from ptc_ndof.laws.surface import DelayBuffer
 from ptc_ndof.plant import PlantParams, make_plant
-from ptc_ndof.result import FORMAT, Result
-from ptc_ndof.surface import DelayBuffer
+from ptc_ndof.simulation.result import FORMAT, Result
+from ptc_ndof.support.limits import MEMORY_ENV, format_bytes, max_memory, parse_size
 
 
 def _cli(capsys: pytest.CaptureFixture[str], *argv: str) -> tuple[int, str]:
@@ -96,7 +96,7 @@ def test_plant_delay_line_and_delay_buffer_are_checked(monkeypatch: pytest.Monke
 
 
 def test_bump_integral_of_a_huge_Tc_says_use_a_smaller_one() -> None:
-    from ptc_ndof.surface import DelayGain
+    from ptc_ndof.laws.surface import DelayGain
 
     with warnings.catch_warnings():
         warnings.simplefilter("error")  # no overflow RuntimeWarnings on the way
@@ -132,7 +132,9 @@ def test_log_every_makes_a_long_run_fit(monkeypatch: pytest.MonkeyPatch) -> None
 
 def test_chunked_reference_gives_the_same_run(monkeypatch: pytest.MonkeyPatch) -> None:
     whole = Scenario(duration=0.7).run()
-    monkeypatch.setattr(importlib.import_module("ptc_ndof.simulate"), "_CHUNK", 200)  # 4 chunks
+    monkeypatch.setattr(
+        importlib.import_module("ptc_ndof.simulation.loop"), "_CHUNK", 200
+    )  # 4 chunks
     chunked = Scenario(duration=0.7).run()
     assert chunked.equals(whole)
 
@@ -197,7 +199,7 @@ def _write_npz(path: Path, arrays: dict[str, np.ndarray], meta: object) -> Path:
 
 
 def _arrays(result: Result) -> dict[str, np.ndarray]:
-    from ptc_ndof.result import ARRAYS
+    from ptc_ndof.simulation.result import ARRAYS
 
     return {name: getattr(result, name) for name in ARRAYS}
 

@@ -23,9 +23,9 @@ from ptc_ndof.errors import (
     TrajectoryError,
     URDFError,
 )
-from ptc_ndof.limits import DEPTH_ENV, URDF_SIZE_ENV
-from ptc_ndof.references import Reference
-from ptc_ndof.robots import check_urdf
+from ptc_ndof.model import check_urdf
+from ptc_ndof.simulation.references import Reference
+from ptc_ndof.support.limits import DEPTH_ENV, URDF_SIZE_ENV
 
 
 def _link(name: str, mass: str = "1.0", inertial: bool = True) -> str:

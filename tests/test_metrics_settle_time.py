@@ -10,8 +10,8 @@ import pytest
 
 from ptc_ndof import metrics
 from ptc_ndof.errors import ParameterError
-from ptc_ndof.result import ARRAYS, Result
 from ptc_ndof.scenario import Scenario
+from ptc_ndof.simulation.result import ARRAYS, Result
 
 
 def _result(norm: np.ndarray, dt: float = 0.1) -> Result:

@@ -10,11 +10,11 @@ import numpy as np
 import pytest
 from matplotlib.colors import to_hex
 
-from ptc_ndof import figures
 from ptc_ndof.controllers import CONTROLLERS
 from ptc_ndof.scenario import Scenario
-from ptc_ndof.studies import STUDIES, plot_study
-from ptc_ndof.sweep import SweepTable
+from ptc_ndof.studies import figures
+from ptc_ndof.studies.paper import STUDIES, plot_study
+from ptc_ndof.studies.sweep import SweepTable
 from ptc_ndof.viz import palette, plots
 
 COMPARED = ("ptc-rlc", "baseline", "ntsmc", "ctpd")  # the four: two shared an orange

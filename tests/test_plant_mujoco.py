@@ -26,9 +26,10 @@ from ptc_ndof.errors import (
     ShapeError,
     UnknownNameError,
 )
+from ptc_ndof.model.loading import load_robot
+from ptc_ndof.model.robot import Robot
 from ptc_ndof.plant import ENGINES, Plant, PlantParams, make_plant
-from ptc_ndof.plant_mujoco import MujocoPlant
-from ptc_ndof.robot import Robot, load_robot
+from ptc_ndof.plant.mujoco import MujocoPlant
 from ptc_ndof.scenario import Scenario
 
 DT = 1e-3

@@ -8,12 +8,12 @@ import io
 import numpy as np
 import pytest
 
-from ptc_ndof import progress
 from ptc_ndof.cli import main
 from ptc_ndof.scenario import Scenario
+from ptc_ndof.support import progress
 
 # ``ptc_ndof.simulate`` is also the name of the function exported by the package.
-simulate = importlib.import_module("ptc_ndof.simulate")
+simulate = importlib.import_module("ptc_ndof.simulation.loop")
 
 
 class _FakeTTY(io.StringIO):
@@ -110,7 +110,7 @@ def test_keyboard_interrupt_mid_run_returns_the_partial_result():
 
 
 def test_cli_saves_the_partial_run_after_ctrl_c(monkeypatch, tmp_path, capsys):
-    from ptc_ndof.result import Result
+    from ptc_ndof.simulation.result import Result
 
     real_run = Scenario.run
 
@@ -134,7 +134,7 @@ def test_cli_saves_the_partial_run_after_ctrl_c(monkeypatch, tmp_path, capsys):
 
 
 def test_run_counter_counts_failed_runs(monkeypatch):
-    from ptc_ndof import progress
+    from ptc_ndof.support import progress
 
     monkeypatch.setattr("sys.stderr", open("/dev/null", "w"))
     callback, bar = progress.run_counter(3, True)

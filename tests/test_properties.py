@@ -19,12 +19,12 @@ from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
 import ptc_ndof
-from ptc_ndof.actor import Actor
 from ptc_ndof.controllers.base import NominalModel
-from ptc_ndof.critic import Critic
-from ptc_ndof.rbf import grid_centres
-from ptc_ndof.reaching import reaching_law
-from ptc_ndof.surface import DelayBuffer, DelayGain, sliding_surface
+from ptc_ndof.laws.actor import Actor
+from ptc_ndof.laws.critic import Critic
+from ptc_ndof.laws.rbf import grid_centres
+from ptc_ndof.laws.reaching import reaching_law
+from ptc_ndof.laws.surface import DelayBuffer, DelayGain, sliding_surface
 
 SETTINGS = settings(
     max_examples=50, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture]

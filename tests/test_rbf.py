@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from ptc_ndof.rbf import gaussian_features, grid_centres, project_rows
+from ptc_ndof.laws.rbf import gaussian_features, grid_centres, project_rows
 
 
 def test_grid_centres_is_the_papers_5x5():

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from ptc_ndof.reaching import chi, gain_threshold, reaching_law
+from ptc_ndof.laws.reaching import chi, gain_threshold, reaching_law
 
 
 def test_reaching_law_formula_and_sign():

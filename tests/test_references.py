@@ -11,7 +11,7 @@ from helpers import SHORT
 
 from ptc_ndof import Scenario
 from ptc_ndof.errors import TrajectoryError, UnknownNameError
-from ptc_ndof.references import REFERENCES, Reference, make_reference
+from ptc_ndof.simulation.references import REFERENCES, Reference, make_reference
 
 
 @pytest.mark.parametrize("name", REFERENCES)

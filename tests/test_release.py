@@ -28,7 +28,7 @@ def test_version_is_single_sourced():
     project = _pyproject()["project"]
     assert "version" not in project and "version" in project["dynamic"]
     attr = _pyproject()["tool"]["setuptools"]["dynamic"]["version"]["attr"]
-    assert attr == "ptc_ndof.__version__"
+    assert attr == "ptc_ndof.support.version.__version__"  # re-exported as ptc_ndof.__version__
     assert re.fullmatch(r"\d+\.\d+\.\d+([.-]?(a|b|rc|dev|post)\d*)?", ptc_ndof.__version__)
     assert importlib.metadata.version("ptc-ndof") == ptc_ndof.__version__
 

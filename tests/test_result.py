@@ -11,7 +11,7 @@ from helpers import NOISY, synthetic
 
 from ptc_ndof import Scenario
 from ptc_ndof.errors import ResultFileError
-from ptc_ndof.result import ARRAYS, Result
+from ptc_ndof.simulation.result import ARRAYS, Result
 
 
 def test_save_load_round_trip_is_exact(tmp_path):

@@ -10,9 +10,9 @@ import pytest
 
 import ptc_ndof
 from ptc_ndof.errors import MissingDependencyError
-from ptc_ndof.result_frames import JOINT_COLUMNS, STEP_COLUMNS
 from ptc_ndof.scenario import Scenario
-from ptc_ndof.sweep import SweepTable
+from ptc_ndof.simulation.result_frames import JOINT_COLUMNS, STEP_COLUMNS
+from ptc_ndof.studies.sweep import SweepTable
 
 
 @pytest.fixture(scope="module")

@@ -85,9 +85,9 @@ def test_panda_fingers_locked_by_default(panda):
 
 
 def test_robot_case_gives_the_paper_reference_and_initial_state():
-    from ptc_ndof.references import make_reference, step_target
-    from ptc_ndof.robot import load_robot
+    from ptc_ndof.model.loading import load_robot
     from ptc_ndof.scenario import Scenario
+    from ptc_ndof.simulation.references import make_reference, step_target
 
     two_link = load_robot("two-link")
     q, v, _ = make_reference("sine", two_link)(0.0)

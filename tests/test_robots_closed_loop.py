@@ -18,7 +18,7 @@ from helpers import robot
 from ptc_ndof import Robot, Scenario, load_robot
 from ptc_ndof.cli import main
 from ptc_ndof.errors import ParameterError, RobotLoadError, UnknownNameError, URDFError
-from ptc_ndof.references import REFERENCES, make_reference
+from ptc_ndof.simulation.references import REFERENCES, make_reference
 
 ROBOTS = ["two-link", "panda", "ur5", "chain:3", "chain:12"]
 CLOSED_LOOP_SECONDS = 6.0

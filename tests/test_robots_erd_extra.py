@@ -7,7 +7,7 @@ import pytest
 
 from ptc_ndof import Robot, Scenario, load_robot
 from ptc_ndof.errors import RobotLoadError
-from ptc_ndof.robots import EXAMPLE_ROBOT_DATA_ARMS
+from ptc_ndof.model import EXAMPLE_ROBOT_DATA_ARMS
 
 erd = pytest.importorskip("example_robot_data")
 

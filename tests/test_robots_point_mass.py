@@ -14,8 +14,9 @@ import pytest
 
 from ptc_ndof import metrics
 from ptc_ndof.errors import RobotLoadError, URDFError, URDFWarning
-from ptc_ndof.robot import Robot, load_robot
-from ptc_ndof.robots import SHIPPED, available_robots, case_for, check_urdf, shipped_path
+from ptc_ndof.model import SHIPPED, available_robots, case_for, check_urdf, shipped_path
+from ptc_ndof.model.loading import load_robot
+from ptc_ndof.model.robot import Robot
 from ptc_ndof.scenario import Scenario
 
 M1 = M2 = 1.0  # kg, the shipped point masses

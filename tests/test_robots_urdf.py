@@ -12,11 +12,11 @@ import pinocchio as pin
 import pytest
 import yourdfpy
 
-from ptc_ndof import robots
+from ptc_ndof import model as robots
 from ptc_ndof.errors import ParameterError, UnknownNameError, URDFError, URDFWarning
-from ptc_ndof.robots import SHIPPED, available_robots, chain, check_urdf, shipped_path
-from ptc_ndof.robots.erd import FIXED_BASE_ERD
-from ptc_ndof.robots.erd import erd_urdf as _erd_urdf
+from ptc_ndof.model import SHIPPED, available_robots, chain, check_urdf, shipped_path
+from ptc_ndof.model.erd import FIXED_BASE_ERD
+from ptc_ndof.model.erd import erd_urdf as _erd_urdf
 
 # --------------------------------------------------------------------------------------------
 # helpers

@@ -14,11 +14,11 @@ import pytest
 
 from ptc_ndof.cli import main
 from ptc_ndof.errors import JointMismatchError, ParameterError
+from ptc_ndof.model import shipped_path
+from ptc_ndof.model.loading import load_robot
 from ptc_ndof.plant import Plant
-from ptc_ndof.robot import load_robot
-from ptc_ndof.robots import shipped_path
 from ptc_ndof.scenario import Scenario
-from ptc_ndof.simulate import simulate
+from ptc_ndof.simulation.loop import simulate
 
 TWO_LINK = shipped_path("two-link").read_text()
 

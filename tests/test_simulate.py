@@ -12,12 +12,12 @@ import ptc_ndof
 from ptc_ndof import PlantParams, Result, Scenario
 from ptc_ndof.controllers import make_controller
 from ptc_ndof.errors import ParameterError, ShapeError, SimulationDiverged
-from ptc_ndof.simulate import DivergenceGuard
+from ptc_ndof.simulation.loop import DivergenceGuard
 
 
 def test_lower_level_api_validates_too(two_link):
     from ptc_ndof.plant import Plant
-    from ptc_ndof.simulate import DivergenceGuard, simulate
+    from ptc_ndof.simulation.loop import DivergenceGuard, simulate
 
     nominal = two_link.scaled(1.8)
     with pytest.raises(ParameterError, match="dt must be"):

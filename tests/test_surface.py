@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from ptc_ndof.errors import ParameterError
-from ptc_ndof.surface import DelayBuffer, DelayGain, equivalent_control, sliding_surface
+from ptc_ndof.laws.surface import DelayBuffer, DelayGain, equivalent_control, sliding_surface
 
 
 @pytest.mark.parametrize(("Tc", "a", "Mb"), [(4.5, 1.5, 1.0), (1.0, 1.5, 1.0), (3.0, 0.5, 2.0)])

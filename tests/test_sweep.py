@@ -12,8 +12,8 @@ import pytest
 from ptc_ndof import cli
 from ptc_ndof.errors import MissingDependencyError, ParameterError, UnknownNameError
 from ptc_ndof.scenario import Scenario
-from ptc_ndof.studies import PAPER_Q0, run_study, seed_initial_state
-from ptc_ndof.sweep import TIMINGS, SweepTable, expand_grid, make_tasks, run_task, sweep
+from ptc_ndof.studies.paper import PAPER_Q0, run_study, seed_initial_state
+from ptc_ndof.studies.sweep import TIMINGS, SweepTable, expand_grid, make_tasks, run_task, sweep
 
 # 2 × 2 × 2 seeds; 1 s covers both Tc so e_at_Tc is defined. Seeds vary q0 (no noise here).
 BASE = Scenario(duration=1.0, q0=PAPER_Q0)

@@ -12,7 +12,7 @@ import pytest
 from ptc_ndof import cli
 from ptc_ndof.errors import OutputError, ParameterError
 from ptc_ndof.scenario import Scenario
-from ptc_ndof.sweep import SweepTable, journal_path, sweep
+from ptc_ndof.studies.sweep import SweepTable, journal_path, sweep
 
 BASE = Scenario(duration=0.1)
 GRID = {"Tc": [1.0, 1.5, 2.0]}
@@ -112,7 +112,7 @@ def test_an_unusable_out_fails_before_any_run(tmp_path) -> None:
 
 
 def test_cli_sweep_interrupted_then_resumed(tmp_path, monkeypatch, capsys) -> None:
-    backends = sys.modules["ptc_ndof.sweep.backends"]
+    backends = sys.modules["ptc_ndof.studies.sweep.backends"]
     real = backends.run_task
     calls = []
 
@@ -152,7 +152,7 @@ def test_cli_sweep_interrupted_then_resumed(tmp_path, monkeypatch, capsys) -> No
 
 def test_cli_sweep_out_folder_fails_before_the_runs(tmp_path, monkeypatch, capsys) -> None:
     monkeypatch.setattr(
-        sys.modules["ptc_ndof.sweep.backends"],
+        sys.modules["ptc_ndof.studies.sweep.backends"],
         "run_task",
         lambda task: pytest.fail("a run started"),
     )

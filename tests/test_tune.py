@@ -12,8 +12,8 @@ import pytest
 from ptc_ndof import Scenario
 from ptc_ndof.cli import main
 from ptc_ndof.errors import ParameterError, UnknownNameError
-from ptc_ndof.tune import tune
-from ptc_ndof.tune.objective import balanced
+from ptc_ndof.studies.tune import tune
+from ptc_ndof.studies.tune.objective import balanced
 
 SHORT = Scenario(duration=1.5, Tc=1.0)
 

@@ -8,8 +8,8 @@ import math
 import numpy as np
 import pytest
 
-from ptc_ndof import validation
 from ptc_ndof.errors import ParameterError
+from ptc_ndof.support import validation
 
 
 @pytest.mark.parametrize("value", [0, 3, np.int64(7)])
@@ -56,7 +56,7 @@ def test_nonnegative_values_and_finite_or_none():
 
 def test_the_plant_scenario_and_guard_share_the_seed_and_bound_checks():
     from ptc_ndof.scenario import Scenario
-    from ptc_ndof.simulate import DivergenceGuard
+    from ptc_ndof.simulation.loop import DivergenceGuard
 
     with pytest.raises(ParameterError, match=r"seed must be an integer ≥ 0, got 1\.5"):
         Scenario(seed=1.5)  # type: ignore[arg-type]
@@ -69,8 +69,8 @@ def test_traits_decide_tc_and_default_gains_not_names(monkeypatch):
     """A controller that takes Tc gets the scenario's Tc; one whose defaults switch the Actor
     off gets the suggested k, ϵ, λ without η_a and W̄; the paper's case keeps Table 1."""
     from ptc_ndof.controllers import CONTROLLERS, controller_class
-    from ptc_ndof.gains import default_gains
-    from ptc_ndof.robot import load_robot
+    from ptc_ndof.design.gains import default_gains
+    from ptc_ndof.model.loading import load_robot
     from ptc_ndof.scenario import Scenario
 
     chain = load_robot("chain:2")

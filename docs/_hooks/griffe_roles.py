@@ -1,6 +1,6 @@
 """Griffe extension: the docstrings' Sphinx roles (``:func:`x```) become site links.
 
-The docstrings are written for Sphinx-style reading (``:class:`~ptc_ndof.robot.Robot```,
+The docstrings are written for Sphinx-style reading (``:class:`~ptc_ndof.model.robot.Robot```,
 ``:meth:`read_csv```). mkdocstrings renders Markdown, so each role is turned into an optional
 autorefs link to the object's page: ``~`` keeps only the last name as the text, a relative name
 is looked up from the object, its class, its module and the package; a target the site does not

@@ -111,7 +111,7 @@ class SimulationDiverged(PtcError):
         joint: Index of the first offending joint (-1 when not joint-specific).
         what: Which quantity diverged ("q", "v", "tau", "weights").
         state: Dict with the last finite q and v.
-        result: The partial :class:`~ptc_ndof.result.Result` up to the last good step.
+        result: The partial :class:`~ptc_ndof.simulation.result.Result` up to the last good step.
     """
 
     def __init__(

@@ -18,18 +18,21 @@ from typing import Any, NamedTuple
 import numpy as np
 import pinocchio as pin
 
-from ptc_ndof import validation
 from ptc_ndof.controllers import Controller, controller_class, make_controller
-from ptc_ndof.disturbance import DisturbanceFn
-from ptc_ndof.disturbance import describe as describe_disturbance
+from ptc_ndof.design.feasibility import precheck, warn_if_infeasible
+from ptc_ndof.design.gains import default_gains
 from ptc_ndof.errors import DisturbanceError, ParameterError, ShapeError, UnknownNameError
-from ptc_ndof.feasibility import precheck, warn_if_infeasible
-from ptc_ndof.gains import default_gains
+from ptc_ndof.model.loading import RobotSpec, is_robot_wrapper, load_robot, robot_label
+from ptc_ndof.model.robot import Robot
 from ptc_ndof.plant import Plant, PlantParams, default_plant_params, make_plant
-from ptc_ndof.references import REFERENCES, Reference, make_reference
-from ptc_ndof.result import Result
-from ptc_ndof.robot import Robot, is_robot_wrapper, load_robot, robot_label
-from ptc_ndof.simulate import DivergenceGuard, require_run_memory, simulate
+from ptc_ndof.plant.disturbance import DisturbanceFn
+from ptc_ndof.plant.disturbance import describe as describe_disturbance
+from ptc_ndof.simulation.loop import DivergenceGuard, require_run_memory, simulate
+from ptc_ndof.simulation.references import REFERENCES, Reference, ReferenceSpec, make_reference
+from ptc_ndof.simulation.result import Result
+from ptc_ndof.simulation.world import World
+from ptc_ndof.support import validation
+from ptc_ndof.support.version import __version__
 
 
 class Built(NamedTuple):
@@ -42,6 +45,7 @@ class Built(NamedTuple):
     reference: Reference
     q0: np.ndarray
     v0: np.ndarray
+    world: World
 
 
 @dataclass(frozen=True)
@@ -50,7 +54,7 @@ class Scenario:
 
     Attributes:
         robot: Robot spec (see :func:`ptc_ndof.load_robot`: a name, URDF path, ``chain:N``, a
-            :class:`~ptc_ndof.robot.Robot`, a ``pin.Model`` or a ``pinocchio.RobotWrapper``,
+            :class:`~ptc_ndof.model.robot.Robot`, a ``pin.Model`` or a ``pinocchio.RobotWrapper``,
             which is turned into a Robot here so the scenario pickles). The nominal model
             is ``robot.scaled(nominal_mass_scale)``.
         controller: Registry name: ptc-rlc, baseline, ntsmc, ctpd.
@@ -61,8 +65,8 @@ class Scenario:
             ``takes_Tc``, e.g. PTC-RLC / Baseline; metrics report e1 at Tc).
         nominal_mass_scale: Nominal masses = this × true masses (the paper: 1.8).
         controller_params: Overrides of the controller's parameters. Unset gains come from
-            :func:`ptc_ndof.gains.default_gains` (Table 1 on the paper's case,
-            :func:`ptc_ndof.gains.suggest_gains` for reaching-law controllers elsewhere).
+            :func:`ptc_ndof.design.gains.default_gains` (Table 1 on the paper's case,
+            :func:`ptc_ndof.design.gains.suggest_gains` for reaching-law controllers elsewhere).
         plant: True-plant settings: a PlantParams, a dict of overrides of the robot's default
             (e.g. {"noise_q": 1e-3}), or None for the default (plant.default_plant_params).
         q0: Initial joint angles (None: the robot's ``case.q0``, [0.5, 0.5] on two-link; else
@@ -87,9 +91,9 @@ class Scenario:
         UnknownNameError: unknown controller or reference name.
     """
 
-    robot: Any = "two-link"
+    robot: RobotSpec = "two-link"
     controller: str = "ptc-rlc"
-    reference: Any = "sine"
+    reference: ReferenceSpec = "sine"
     duration: float = 50.0
     dt: float = 1e-3
     Tc: float = 4.5
@@ -100,7 +104,7 @@ class Scenario:
     v0: tuple[float, ...] | None = None
     lock: tuple[str, ...] | None = None
     seed: int = 0
-    true_robot: Any = None
+    true_robot: RobotSpec | None = None
     disturbance: DisturbanceFn | None = None
     log_every: int = 1
 
@@ -150,13 +154,15 @@ class Scenario:
             direct["controller_params"] = {**self.controller_params, **extra}
         return dataclasses.replace(self, **direct)
 
-    def build(self, robot: Robot | None = None) -> Built:
-        """Load the robot and build nominal model, controller, plant, reference and x0."""
+    def world(self, robot: Robot | None = None) -> World:
+        """Build everything but the controller: robot, nominal model, true plant, reference,
+        initial state (:class:`~ptc_ndof.simulation.world.World`). The robot comes from the
+        process's cache of loaded robots (a copy of its own), or is ``robot`` if given."""
         if robot is None:
             robot = load_robot(self.robot, lock=self.lock)
         true = self.true_arm(robot)
         nominal = robot.scaled(self.nominal_mass_scale)
-        controller_class(self.controller)  # unknown name → error before any work
+        cls = controller_class(self.controller)  # unknown name → error before any work
         plant_params = self.plant_params(robot)
         require_run_memory(
             duration=self.duration,
@@ -165,19 +171,38 @@ class Scenario:
             nq=robot.nq,
             log_every=self.log_every,
             delay_steps=plant_params.delay_steps,
-            Tc=self.Tc if controller_class(self.controller).takes_Tc else None,
+            Tc=self.Tc if cls.takes_Tc else None,
         )
         plant = make_plant(
             true, plant_params, self.dt, seed=int(self.seed), disturbance=self.disturbance
         )
         reference = make_reference(self.reference, robot)
         q0, v0 = self._initial_state(robot, reference)  # cheap checks before the controller
+        return World(
+            robot=robot,
+            nominal=nominal,
+            true=true,
+            plant=plant,
+            reference=reference,
+            dt=float(self.dt),
+            duration=float(self.duration),
+            q0=q0,
+            v0=v0,
+            nominal_mass_scale=float(self.nominal_mass_scale),
+            seed=int(self.seed),
+            disturbance=self.disturbance,
+            Tc=float(self.Tc),
+        )
+
+    def controller_parameters(self, world: World) -> dict[str, Any]:
+        """The controller's parameters on ``world``: :func:`~ptc_ndof.design.gains.default_gains`
+        under the user's ``controller_params``, with dt (and Tc where the law takes it)."""
         params = {
             **default_gains(
-                robot,
+                world.robot,
                 self.controller,
                 nominal_mass_scale=self.nominal_mass_scale,
-                plant_params=plant_params,
+                plant_params=world.plant_params,
                 reference=self.reference,
                 dt=self.dt,
             ),
@@ -186,8 +211,25 @@ class Scenario:
         params.setdefault("dt", self.dt)
         if controller_class(self.controller).takes_Tc:
             params.setdefault("Tc", self.Tc)
-        controller = make_controller(self.controller, nominal, **params)
-        return Built(robot, nominal, controller, plant, reference, q0, v0)
+        return params
+
+    def build(self, robot: Robot | None = None, *, world: World | None = None) -> Built:
+        """Build the world (or take ``world``, built by this scenario) and the controller."""
+        if world is None:
+            world = self.world(robot)
+        controller = make_controller(
+            self.controller, world.nominal, **self.controller_parameters(world)
+        )
+        return Built(
+            world.robot,
+            world.nominal,
+            controller,
+            world.plant,
+            world.reference,
+            world.q0,
+            world.v0,
+            world,
+        )
 
     def true_arm(self, robot: Robot) -> Robot:
         """The true arm: ``robot`` itself, or :attr:`true_robot` with ``robot``'s locks (at
@@ -251,7 +293,7 @@ class Scenario:
         Args:
             progress: True shows a progress bar, None only on an interactive terminal.
             robot: An already loaded robot (skips loading ``self.robot``).
-            guard: Divergence bounds (see :class:`~ptc_ndof.simulate.DivergenceGuard`).
+            guard: Divergence bounds (see :class:`~ptc_ndof.simulation.loop.DivergenceGuard`).
 
         Raises:
             SimulationDiverged: the run left the guard's bounds; ``exc.result`` is the partial
@@ -279,8 +321,6 @@ class Scenario:
 
     def describe(self, built: Built | None = None) -> dict[str, Any]:
         """JSON-able metadata: scenario fields, resolved parameters, version."""
-        from ptc_ndof import __version__
-
         meta: dict[str, Any] = {
             "robot": robot_label(self.robot),
             "controller": self.controller,

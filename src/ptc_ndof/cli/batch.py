@@ -7,7 +7,6 @@ import json
 import sys
 from typing import Any
 
-from ptc_ndof.atomic import check_writable
 from ptc_ndof.cli.common import (
     default_of,
     fmt,
@@ -18,12 +17,13 @@ from ptc_ndof.cli.common import (
     split_names,
 )
 from ptc_ndof.errors import PtcError
-from ptc_ndof.progress import run_counter
 from ptc_ndof.scenario import Scenario
-from ptc_ndof.studies import CONTROLLERS as STUDY_CONTROLLERS
-from ptc_ndof.studies import STUDIES, get_study, run_study, summary_lines
-from ptc_ndof.sweep import expand_grid, journal_path, sweep
-from ptc_ndof.sweep.journal import check_table_path, read_csv_rows
+from ptc_ndof.studies.paper import CONTROLLERS as STUDY_CONTROLLERS
+from ptc_ndof.studies.paper import STUDIES, get_study, run_study, summary_lines
+from ptc_ndof.studies.sweep import expand_grid, journal_path, sweep
+from ptc_ndof.studies.sweep.journal import check_table_path, read_csv_rows
+from ptc_ndof.support.atomic import check_writable
+from ptc_ndof.support.progress import run_counter
 
 SWEEP_COLUMNS = ("status", "e_at_Tc", "ss_rms", "torque_tv", "wall_time")
 

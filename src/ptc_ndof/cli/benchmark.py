@@ -7,14 +7,14 @@ import argparse
 import json
 from typing import Any
 
-from ptc_ndof.atomic import check_writable
-from ptc_ndof.benchmark import AXES, METRIC_COLUMNS, benchmark, benchmark_figure, save_table
 from ptc_ndof.cli.common import UNITS, default_of, fmt, guard_args
 from ptc_ndof.controllers import CONTROLLERS
 from ptc_ndof.plant import ENGINES
-from ptc_ndof.progress import run_counter
-from ptc_ndof.references import REFERENCES
-from ptc_ndof.simulate import DivergenceGuard
+from ptc_ndof.simulation.loop import DivergenceGuard
+from ptc_ndof.simulation.references import REFERENCES
+from ptc_ndof.studies.benchmark import AXES, METRIC_COLUMNS, benchmark, benchmark_figure, save_table
+from ptc_ndof.support.atomic import check_writable
+from ptc_ndof.support.progress import run_counter
 
 _UNITS = {**UNITS, "e_max_after_Tc": "rad", "step_over_rnea": "RNEA"}
 
@@ -71,7 +71,7 @@ def add_benchmark(sub: Any) -> None:
     p.add_argument(
         "--tuned",
         action="store_true",
-        help="also run every controller with gains from ptc_ndof.tune (gains=tuned)",
+        help="also run every controller with gains from ptc_ndof.studies.tune (gains=tuned)",
     )
     p.add_argument(
         "--trials",

@@ -1,7 +1,7 @@
 """What every subcommand shares: the parser class, the scenario options, parsing and tables.
 
 The defaults shown by ``--help`` are read from the dataclasses that own them
-(:class:`~ptc_ndof.scenario.Scenario`, :class:`~ptc_ndof.simulate.DivergenceGuard`) and from
+(:class:`~ptc_ndof.scenario.Scenario`, :class:`~ptc_ndof.simulation.loop.DivergenceGuard`) and from
 the signatures of the library functions a subcommand calls, so they are written once.
 """
 
@@ -24,9 +24,9 @@ from ptc_ndof.errors import (
     SimulationDiverged,
     TrajectoryError,
 )
-from ptc_ndof.references import REFERENCES
 from ptc_ndof.scenario import Scenario
-from ptc_ndof.simulate import DivergenceGuard
+from ptc_ndof.simulation.loop import DivergenceGuard
+from ptc_ndof.simulation.references import REFERENCES
 
 JSON_KEYS = (
     "ss_rms",
@@ -227,7 +227,7 @@ def max_memory_arg(p: argparse.ArgumentParser) -> None:
 def max_memory(args: argparse.Namespace) -> Iterator[None]:
     """Export ``--max-memory`` as PTC_NDOF_MAX_MEMORY (seen by this process and its workers)
     while a command runs; the previous value is restored after."""
-    from ptc_ndof.limits import MEMORY_ENV, parse_size
+    from ptc_ndof.support.limits import MEMORY_ENV, parse_size
 
     value, before = getattr(args, "max_memory", None), os.environ.get(MEMORY_ENV)
     if value is not None:
@@ -283,7 +283,7 @@ def robot_arg(args: argparse.Namespace) -> Any:
     dirs = getattr(args, "package_dir", None)
     if not dirs:
         return args.robot
-    from ptc_ndof.robot import load_robot
+    from ptc_ndof.model.loading import load_robot
 
     for folder in dirs:
         if not Path(folder).is_dir():

@@ -13,7 +13,7 @@ FIGURE_KEYS = ("ss_rms", "e_at_Tc", "overshoot", "torque_tv", "peak_torque")
 
 
 def add_figures(sub: Any) -> None:
-    from ptc_ndof.figures import FIGURE_ROBOTS, figure_plan, generate
+    from ptc_ndof.studies.figures import FIGURE_ROBOTS, figure_plan, generate
 
     p = sub.add_parser("figures", help="regenerate the paper's Figures 3-10 as PNG files")
     p.add_argument("--out", default="figures", help="output directory (created)")
@@ -42,9 +42,9 @@ def add_figures(sub: Any) -> None:
 
 
 def cmd_figures(args: argparse.Namespace) -> int:
-    from ptc_ndof import metrics
-    from ptc_ndof.atomic import check_writable
-    from ptc_ndof.figures import FIGURE_ROBOTS, generate
+    from ptc_ndof.simulation import metrics
+    from ptc_ndof.studies.figures import FIGURE_ROBOTS, generate
+    from ptc_ndof.support.atomic import check_writable
 
     check_writable(args.out, "--out folder", folder=True)  # before the runs, not after
     robots = FIGURE_ROBOTS if args.all else (args.robot,)
@@ -84,7 +84,7 @@ def cmd_figures(args: argparse.Namespace) -> int:
 
 
 def add_bench(sub: Any) -> None:
-    from ptc_ndof.bench import add_step_arguments, bench_scaling
+    from ptc_ndof.studies.bench import add_step_arguments, bench_scaling
 
     p = sub.add_parser(
         "bench",
@@ -106,7 +106,7 @@ def add_bench(sub: Any) -> None:
 
 
 def cmd_bench(args: argparse.Namespace) -> int:
-    from ptc_ndof import bench
+    from ptc_ndof.studies import bench
 
     def progress(step: str) -> None:
         print(f"... {step}", file=sys.stderr)

@@ -10,7 +10,6 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from ptc_ndof.atomic import check_writable
 from ptc_ndof.cli.common import (
     JSON_KEYS,
     json_number,
@@ -24,6 +23,7 @@ from ptc_ndof.cli.common import (
 )
 from ptc_ndof.errors import OutputError, ParameterError, PtcError, SimulationDiverged
 from ptc_ndof.scenario import Scenario
+from ptc_ndof.support.atomic import check_writable
 
 COMPARED = ("ptc-rlc", "baseline", "ntsmc")
 """The controllers ``compare`` runs by default (the paper's comparison)."""
@@ -44,7 +44,7 @@ def add_run(sub: Any) -> None:
 def cmd_run(args: argparse.Namespace) -> int:
     """Exit 0, or 130 after Ctrl-C (the partial run is saved as ``<controller>_partial.npz``
     and its metrics printed); a result that cannot be saved is reported after the metrics."""
-    from ptc_ndof import metrics
+    from ptc_ndof.simulation import metrics
 
     scn = scenario(args)
     if args.out:
@@ -66,7 +66,7 @@ def cmd_run(args: argparse.Namespace) -> int:
             failure = exc
     certificate = None
     if args.certify:
-        from ptc_ndof.certify import certify
+        from ptc_ndof.design.certify import certify
 
         certificate = certify(result)
     if args.json:
@@ -165,7 +165,7 @@ def _run_all(
     """Run every controller (a bar of runs on a terminal); a diverging one is reported on
     stderr and the others go on; stops after a Ctrl-C'd run. Returns the results (partial
     ones included) and the divergences."""
-    from ptc_ndof.progress import progress_bar
+    from ptc_ndof.support.progress import progress_bar
 
     results: dict[str, Any] = {}
     diverged: dict[str, SimulationDiverged] = {}
@@ -209,7 +209,7 @@ def _rows(
 ) -> dict[str, dict[str, Any]]:
     """Metric rows of the runs (a diverged run: its partial result, or NaN without one),
     with a status row when a run did not complete."""
-    from ptc_ndof import metrics
+    from ptc_ndof.simulation import metrics
 
     rows: dict[str, dict[str, Any]] = {}
     for name in names:
@@ -273,7 +273,7 @@ def add_robots(sub: Any) -> None:
 
 
 def cmd_robots(args: argparse.Namespace) -> int:
-    from ptc_ndof.robots import available_robots
+    from ptc_ndof.model import available_robots
 
     for name, text in available_robots().items():
         print(f"{name:<16} {text}")

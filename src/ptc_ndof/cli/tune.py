@@ -11,7 +11,7 @@ from ptc_ndof.cli.common import fmt, scenario, scenario_args
 
 
 def add_tune(sub: Any) -> None:
-    from ptc_ndof.tune import BACKENDS, OBJECTIVES
+    from ptc_ndof.studies.tune import BACKENDS, OBJECTIVES
 
     p = sub.add_parser(
         "tune",
@@ -51,7 +51,7 @@ def add_tune(sub: Any) -> None:
 
 def cmd_tune(args: argparse.Namespace) -> int:
     from ptc_ndof.cli.common import guard
-    from ptc_ndof.tune import TUNING_GUARD, tune
+    from ptc_ndof.studies.tune import TUNING_GUARD, tune
 
     scn = scenario(args)
     base = guard(args)
@@ -96,7 +96,7 @@ def _resolved(names: list[str], scn: Any) -> dict[str, Any]:
 
 
 def _print(found: Any, scn: Any) -> None:
-    from ptc_ndof.tune import JSON_METRICS
+    from ptc_ndof.studies.tune import JSON_METRICS
 
     meta = found.meta
     print(

@@ -55,8 +55,8 @@ def add_view(sub: Any) -> None:
 
 def cmd_view(args: argparse.Namespace) -> int:
     from ptc_ndof import viz
-    from ptc_ndof.atomic import check_writable
-    from ptc_ndof.result import Result
+    from ptc_ndof.simulation.result import Result
+    from ptc_ndof.support.atomic import check_writable
 
     if args.html:
         check_writable(args.html, "--html file")  # before the run, not after

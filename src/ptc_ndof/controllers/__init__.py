@@ -20,7 +20,7 @@ from ptc_ndof.errors import (
     ParameterWarning,  # re-exported: it used to live here
     UnknownNameError,
 )
-from ptc_ndof.robot import Robot
+from ptc_ndof.model.robot import Robot
 
 # The laws define ``step``; Controller.__init_subclass__ makes it their ``step_unchecked``,
 # which mypy cannot follow (it would call them abstract): hence the cast.

@@ -11,10 +11,10 @@ import numpy as np
 import pinocchio as pin
 
 from ptc_ndof.controllers.contract import check_inputs, check_time
+from ptc_ndof.controllers.kernels.layout import Diag
 from ptc_ndof.errors import ParameterError
-from ptc_ndof.kernels.layout import Diag
-from ptc_ndof.robot import Robot
-from ptc_ndof.validation import per_joint, positive_scalar
+from ptc_ndof.model.robot import Robot
+from ptc_ndof.support.validation import per_joint, positive_scalar
 
 __all__ = [
     "DIAGNOSTICS",
@@ -83,7 +83,7 @@ class Controller(ABC):
 
     A subclass implements its law as ``step``; the class statement moves it to
     ``step_unchecked`` and puts :meth:`step` (the checked entry point,
-    :mod:`ptc_ndof.controllers.contract`) in front. :func:`~ptc_ndof.simulate.simulate`
+    :mod:`ptc_ndof.controllers.contract`) in front. :func:`~ptc_ndof.simulation.loop.simulate`
     calls ``step_unchecked``: it builds every input itself, so the hot loop pays no checks.
     """
 

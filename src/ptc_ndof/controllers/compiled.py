@@ -1,7 +1,7 @@
 """The "numba" steppers: PTC-RLC and NTSMC on the compiled kernels of :mod:`ptc_ndof.kernels`.
 
-Each stepper owns one workspace (:class:`~ptc_ndof.kernels.ptc.PTCWorkspace`,
-:class:`~ptc_ndof.kernels.ntsmc.NTSMCWorkspace`) holding the whole run state; the
+Each stepper owns one workspace (:class:`~ptc_ndof.controllers.kernels.ptc.PTCWorkspace`,
+:class:`~ptc_ndof.controllers.kernels.ntsmc.NTSMCWorkspace`) holding the whole run state; the
 controller's ``diagnostics`` (and, for PTC-RLC, ``actor.W``, ``critic.w``) are views of it.
 A step is the law's kernel, exactly one ``pin.rnea`` call, and for PTC-RLC with its Critic
 or its own torque limit one more kernel (which needs τ). The results match the numpy
@@ -22,14 +22,15 @@ import numpy as np
 import pinocchio as pin
 
 from ptc_ndof.errors import ParameterError
-from ptc_ndof.surface import DelayBuffer
+from ptc_ndof.laws.surface import DelayBuffer
 
 Step = Callable[[float, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray], np.ndarray]
 
 
 class NumbaPtcStepper:
-    """PTC-RLC (and Baseline, ``actor=False``) on :func:`~ptc_ndof.kernels.ptc.ptc_control`,
-    one ``pin.rnea`` and :func:`~ptc_ndof.kernels.ptc.ptc_critic`.
+    """PTC-RLC (and Baseline, ``actor=False``) on
+    :func:`~ptc_ndof.controllers.kernels.ptc.ptc_control`, one ``pin.rnea`` and
+    :func:`~ptc_ndof.controllers.kernels.ptc.ptc_critic`.
 
     Args:
         ctrl: the :class:`~ptc_ndof.controllers.ptc_rlc.PTCRLC` whose params, gains, delay
@@ -37,8 +38,8 @@ class NumbaPtcStepper:
     """
 
     def __init__(self, ctrl: Any) -> None:
-        from ptc_ndof.kernels.layout import ActorInput, PtcScalar
-        from ptc_ndof.kernels.ptc import PTCWorkspace
+        from ptc_ndof.controllers.kernels.layout import ActorInput, PtcScalar
+        from ptc_ndof.controllers.kernels.ptc import PTCWorkspace
 
         p, g, critic, delay = ctrl.params, ctrl.gains, ctrl.critic, ctrl.delay_gain
         ring = DelayBuffer(0, delay.h, p.dt)  # the reference's ring geometry h / dt = L + f
@@ -79,8 +80,13 @@ class NumbaPtcStepper:
 
     def _bind(self) -> None:
         """Point the weights and diagnostics at the workspace; build the hot step."""
-        from ptc_ndof.kernels.dispatch import entry_point
-        from ptc_ndof.kernels.ptc import ptc_control, ptc_critic, ptc_saturate, ptc_saturate_critic
+        from ptc_ndof.controllers.kernels.ptc import (
+            ptc_control,
+            ptc_critic,
+            ptc_saturate,
+            ptc_saturate_critic,
+        )
+        from ptc_ndof.numerics.dispatch import entry_point
 
         self.actor.W, self.critic.w = self.work.W, self.work.w
         self.diagnostics = self.work.diagnostics
@@ -111,7 +117,7 @@ class NumbaPtcStepper:
 
 
 class NumbaNtsmcStepper:
-    """NTSMC on :func:`~ptc_ndof.kernels.ntsmc.ntsmc_control` and one ``pin.rnea``.
+    """NTSMC on :func:`~ptc_ndof.controllers.kernels.ntsmc.ntsmc_control` and one ``pin.rnea``.
 
     Args:
         ctrl: the :class:`~ptc_ndof.controllers.ntsmc.NTSMC` (params, per-joint gains,
@@ -121,7 +127,7 @@ class NumbaNtsmcStepper:
     J_hat = 0.0
 
     def __init__(self, ctrl: Any) -> None:
-        from ptc_ndof.kernels.ntsmc import NTSMCWorkspace
+        from ptc_ndof.controllers.kernels.ntsmc import NTSMCWorkspace
 
         p = ctrl.params
         gains = np.stack(
@@ -135,7 +141,7 @@ class NumbaNtsmcStepper:
         self._bind()
 
     def _bind(self) -> None:
-        from ptc_ndof.kernels.ntsmc import ntsmc_control
+        from ptc_ndof.controllers.kernels.ntsmc import ntsmc_control
 
         self.diagnostics = self.work.diagnostics
         self.step = _hot_step(ntsmc_control, None, self.work.fw, self.work.u, self.nominal)

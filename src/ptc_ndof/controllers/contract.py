@@ -1,7 +1,7 @@
 """The contract of ``Controller.step(t, q, v, q_ref, v_ref, a_ref)`` and its checks.
 
 A controller is called once per control period, in the user's own loop or in
-:func:`ptc_ndof.simulate.simulate`:
+:func:`ptc_ndof.simulation.loop.simulate`:
 
 - ``t``: s, a real number; the first call after construction or ``reset()`` may be at any t
   (K0(t) and the predefined time Tc count from t = 0, so start at 0 for the paper's

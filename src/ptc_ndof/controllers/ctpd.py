@@ -6,9 +6,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ptc_ndof._types import Gain
 from ptc_ndof.controllers.base import Controller, per_joint, positive_scalar
-from ptc_ndof.robot import Robot
+from ptc_ndof.model.robot import Robot
+from ptc_ndof.support.types import Gain
 
 
 @dataclass(frozen=True)

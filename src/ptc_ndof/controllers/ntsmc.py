@@ -10,7 +10,8 @@ or sat(s/φ) with a boundary layer φ > 0.
 
 One controller class; the backend is a stepper from :data:`STEPPERS`: ``"numpy"``
 (:class:`NumpyNtsmcStepper`, the reference, here) or ``"numba"``
-(:class:`ptc_ndof.controllers.compiled.NumbaNtsmcStepper`, :mod:`ptc_ndof.kernels.ntsmc`).
+(:class:`ptc_ndof.controllers.compiled.NumbaNtsmcStepper`,
+:mod:`ptc_ndof.controllers.kernels.ntsmc`).
 """
 
 from __future__ import annotations
@@ -20,7 +21,6 @@ from typing import Any, ClassVar
 
 import numpy as np
 
-from ptc_ndof._types import Gain
 from ptc_ndof.controllers.base import (
     Diag,
     SteppedController,
@@ -30,7 +30,8 @@ from ptc_ndof.controllers.base import (
 )
 from ptc_ndof.controllers.compiled import NumbaNtsmcStepper
 from ptc_ndof.errors import ParameterError
-from ptc_ndof.robot import Robot
+from ptc_ndof.model.robot import Robot
+from ptc_ndof.support.types import Gain
 
 
 def sig(x: np.ndarray, p: float) -> np.ndarray:
@@ -50,7 +51,7 @@ class NTSMCParams:
         k2: rad/s², switching gain.
         boundary_layer: φ of sat(s/φ); 0 means true sign switching (the paper's form).
         dt: s, control period (unused by the law; kept for a uniform interface).
-        backend: "numba" (compiled kernel, :mod:`ptc_ndof.kernels.ntsmc`) or "numpy"
+        backend: "numba" (compiled kernel, :mod:`ptc_ndof.controllers.kernels.ntsmc`) or "numpy"
             (the reference).
     """
 

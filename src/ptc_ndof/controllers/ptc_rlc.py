@@ -7,7 +7,7 @@
 One controller class; the backend is a stepper from :data:`STEPPERS`: ``"numpy"``
 (:class:`NumpyPtcStepper`, the plain-numpy reference, here) or ``"numba"``
 (:class:`ptc_ndof.controllers.compiled.NumbaPtcStepper`, the compiled fast path of
-:mod:`ptc_ndof.kernels.ptc`, within 1e-12 of the peak torque of the reference).
+:mod:`ptc_ndof.controllers.kernels.ptc`, within 1e-12 of the peak torque of the reference).
 """
 
 from __future__ import annotations
@@ -20,8 +20,6 @@ from typing import Any, ClassVar
 
 import numpy as np
 
-from ptc_ndof._types import Gain
-from ptc_ndof.actor import INPUT_MAPS, Actor
 from ptc_ndof.controllers.base import (
     Diag,
     SteppedController,
@@ -30,12 +28,14 @@ from ptc_ndof.controllers.base import (
     positive_scalar,
 )
 from ptc_ndof.controllers.compiled import NumbaPtcStepper
-from ptc_ndof.critic import Critic
 from ptc_ndof.errors import ParameterError, ParameterWarning
-from ptc_ndof.rbf import grid_centres
-from ptc_ndof.reaching import cap_reaching, chi, reaching_law
-from ptc_ndof.robot import Robot
-from ptc_ndof.surface import DelayBuffer, DelayGain, equivalent_control, sliding_surface
+from ptc_ndof.laws.actor import INPUT_MAPS, Actor
+from ptc_ndof.laws.critic import Critic
+from ptc_ndof.laws.rbf import grid_centres
+from ptc_ndof.laws.reaching import cap_reaching, chi, reaching_law
+from ptc_ndof.laws.surface import DelayBuffer, DelayGain, equivalent_control, sliding_surface
+from ptc_ndof.model.robot import Robot
+from ptc_ndof.support.types import Gain
 
 
 @dataclass(frozen=True)
@@ -75,7 +75,7 @@ class PTCParams:
         antiwindup: With a torque limit, freeze the Actor's update on joint i while the last
             τ_i was clipped and the update would push it further (conditional integration:
             σ_i s_i > 0, σ_i = ±1 the side it was clipped on).
-        backend: "numba" (compiled kernels, :mod:`ptc_ndof.kernels.ptc`) or "numpy" (the
+        backend: "numba" (compiled kernels, :mod:`ptc_ndof.controllers.kernels.ptc`) or "numpy" (the
             plain reference). A callable ``actor_input`` always runs on "numpy".
     """
 

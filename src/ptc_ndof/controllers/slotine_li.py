@@ -7,7 +7,7 @@ With e1 = q_ref ⊖ q and e2 = v_ref − v (the library's errors, minus the text
     τ   = Y(q, v, v_r, a_r) θ̂ + K_D s
     θ̂'  = Γ Yᵀ s                      (= −Γ Yᵀ s_textbook)
 
-where Y θ = M(q) a_r + C(q, v) v_r + g(q) (:class:`ptc_ndof.regressor.SlotineLiRegressor`, two
+where Y θ = M(q) a_r + C(q, v) v_r + g(q) (:class:`ptc_ndof.laws.regressor.SlotineLiRegressor`, two
 ``pin.computeJointTorqueRegressor`` calls; with Γ = 0 the same identity on two ``pin.rnea``
 calls of the nominal model replaces Y θ̂). With the plant M v' + C v + g = τ this gives
 M s' + (C + K_D) s = −Y θ̃ (θ̃ = θ̂ − θ), and V = ½ sᵀ M s + ½ θ̃ᵀ Γ⁻¹ θ̃ has
@@ -30,17 +30,17 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ptc_ndof._types import Gain
 from ptc_ndof.controllers.base import Controller, per_joint, positive_scalar
 from ptc_ndof.errors import ParameterError, ShapeError
-from ptc_ndof.regressor import (
+from ptc_ndof.laws.regressor import (
     SlotineLiRegressor,
     inertial_parameters,
     project_consistent,
     pseudo_inertia,
 )
-from ptc_ndof.robot import Robot
-from ptc_ndof.validation import has_text
+from ptc_ndof.model.robot import Robot
+from ptc_ndof.support.types import Gain
+from ptc_ndof.support.validation import has_text
 
 PROJECTIONS = ("none", "norm", "consistent")
 KD_UNITS = ("mass", "torque")

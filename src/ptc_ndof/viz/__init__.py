@@ -17,13 +17,15 @@ from __future__ import annotations
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from ptc_ndof.simulation.result import register_plotter
+
 if TYPE_CHECKING:
     import numpy as np
     import pinocchio as pin
     from matplotlib.figure import Figure
 
-    from ptc_ndof.result import Result
-    from ptc_ndof.robot import Robot
+    from ptc_ndof.model.robot import Robot
+    from ptc_ndof.simulation.result import Result
 
 __all__ = [
     "close_viewers",
@@ -141,6 +143,9 @@ def plot_result(result: Result, path: str | Path | None = None, *, dpi: int = 11
     from ptc_ndof.viz import plots as _plots
 
     return _plots.plot_result(result, path, dpi=dpi)
+
+
+register_plotter(plot_result)
 
 
 def __getattr__(name: str) -> Any:

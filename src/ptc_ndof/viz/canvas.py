@@ -46,7 +46,7 @@ def _figure(
 
 def require_figure_memory(fig: Figure, dpi: float) -> None:
     """ResourceLimitError before Agg allocates a raster over the memory limit (--dpi 100000)."""
-    from ptc_ndof.limits import require_memory
+    from ptc_ndof.support.limits import require_memory
 
     width, height = fig.get_size_inches()
     pixels = float(width) * float(dpi) * float(height) * float(dpi)
@@ -60,7 +60,7 @@ def require_figure_memory(fig: Figure, dpi: float) -> None:
 def save_figure(fig: Figure, path: str | Path | None, dpi: int = DPI) -> Figure:
     """Write ``fig`` to ``path`` (format from the suffix, parents created) if a path is given."""
     if path is not None:
-        from ptc_ndof.atomic import atomic_write
+        from ptc_ndof.support.atomic import atomic_write
 
         path = Path(path)
         fmt = path.suffix[1:] or "png"

@@ -8,7 +8,7 @@ plays offline in any browser. A reference trajectory is drawn as a translucent "
 
 Two levels:
 
-- :func:`save_html` / :func:`show` take a :class:`~ptc_ndof.result.Result` (the robot is
+- :func:`save_html` / :func:`show` take a :class:`~ptc_ndof.simulation.result.Result` (the robot is
   reloaded from ``result.meta["robot"]`` unless given; the reference is the ghost).
 - :func:`save_html_model` / :func:`show_model` take a Pinocchio model, its visual geometry and
   arrays ``t`` (T,), ``q`` (T, nq), for trajectories that do not come from a simulation.
@@ -39,8 +39,8 @@ from ptc_ndof.viz.meshcat_server import (
 )
 
 if TYPE_CHECKING:
-    from ptc_ndof.result import Result
-    from ptc_ndof.robot import Robot
+    from ptc_ndof.model.robot import Robot
+    from ptc_ndof.simulation.result import Result
 
 __all__ = [
     "GHOST_RGBA",
@@ -97,7 +97,7 @@ def save_html_model(
         html = request(vis.static_html)
     finally:
         close_viewer(vis)
-    from ptc_ndof.atomic import write_text
+    from ptc_ndof.support.atomic import write_text
 
     return write_text(out, html, kind="HTML animation")  # atomic: never a half-written page
 
@@ -237,8 +237,8 @@ def result_robot(
             loaded, or its configuration size differs from ``result.q``.
     """
     from ptc_ndof.errors import PtcError
-    from ptc_ndof.result import Result
-    from ptc_ndof.robot import load_robot
+    from ptc_ndof.model.loading import load_robot
+    from ptc_ndof.simulation.result import Result
 
     if not isinstance(result, Result):
         hint = (

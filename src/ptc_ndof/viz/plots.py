@@ -1,4 +1,5 @@
-"""Matplotlib figures of :class:`~ptc_ndof.result.Result` objects (the paper's Figures 3–10).
+"""Matplotlib figures of :class:`~ptc_ndof.simulation.result.Result` objects (the paper's
+Figures 3–10).
 
 Every function builds a :class:`matplotlib.figure.Figure` on an Agg canvas (no pyplot, no GUI,
 no global backend switch), saves it when ``path`` is given, and returns it. matplotlib is
@@ -36,7 +37,7 @@ if TYPE_CHECKING:
     from matplotlib.axes import Axes
     from matplotlib.figure import Figure
 
-    from ptc_ndof.result import Result
+    from ptc_ndof.simulation.result import Result
 
 __all__ = [
     "DPI",
@@ -66,7 +67,7 @@ _FLOOR = 1e-7  # rad, lower clip of ‖e1‖ on log axes (log(0) is not drawable
 
 def _runs(results: Mapping[str, Result] | Result) -> dict[str, Result]:
     """Normalise to {label: Result}, checking that there is something to draw."""
-    from ptc_ndof.result import Result
+    from ptc_ndof.simulation.result import Result
 
     if isinstance(results, Result):
         results = {str(results.meta.get("controller", "run")): results}
@@ -334,7 +335,7 @@ def plot_torques(
         title: Figure title.
         dpi: Resolution of the saved file.
     """
-    from ptc_ndof.metrics import peak_torque, torque_tv
+    from ptc_ndof.simulation.metrics import peak_torque, torque_tv
 
     runs = _runs(results)
     first = next(iter(runs.values()))

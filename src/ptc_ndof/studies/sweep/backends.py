@@ -1,0 +1,198 @@
+"""Where the runs of a sweep execute: the backend registry (serial, joblib processes, Dask,
+Ray). Dask and Ray are optional extras, imported only when asked for."""
+
+from __future__ import annotations
+
+import re
+from collections import deque
+from collections.abc import Callable, Generator, Iterator
+from typing import Any
+
+from ptc_ndof.errors import MissingDependencyError, UnknownNameError
+from ptc_ndof.studies.sweep.grid import Task
+from ptc_ndof.studies.sweep.worker import failed_row, run_task
+
+__all__ = ["BACKENDS", "Backend", "get_backend"]
+
+Backend = Callable[[list[Task], int, Any], Iterator[dict[str, Any]]]
+"""``backend(tasks, n_jobs, client)`` yields one row per task, in any order."""
+
+
+def _run_serial(tasks: list[Task], n_jobs: int, client: Any) -> Iterator[dict[str, Any]]:
+    for task in tasks:
+        yield run_task(task)
+
+
+def _run_processes(tasks: list[Task], n_jobs: int, client: Any) -> Iterator[dict[str, Any]]:
+    """joblib's loky pool, one future per task, at most ``n_jobs`` in flight.
+
+    A dying worker (segfault, ``os._exit``, OOM killer) breaks the pool and fails every
+    future in flight; those tasks are rerun one at a time, so the one that kills its worker
+    again is named in a failure row, and the pool is rebuilt for the rest.
+    """
+    from concurrent.futures.process import BrokenProcessPool
+
+    pending = deque(tasks)
+    while pending:
+        suspects = yield from _pool_pass(pending, n_jobs)
+        for task in suspects:  # alone in the pool: a crash now is this task's
+            future = _executor(n_jobs).submit(run_task, task)
+            try:
+                yield future.result()
+            except BrokenProcessPool as exc:
+                yield _died(task, exc)
+            except Exception as exc:  # unpicklable task or result
+                yield failed_row(task, exc)
+
+
+def _died(task: Task, exc: BaseException) -> dict[str, Any]:
+    """The failure row of a task whose worker process died (``exc``: the broken pool)."""
+    row = failed_row(task, exc)
+    row["error"] = (
+        f"the worker process died running this task ({_exit_codes(exc)}): a crash "
+        "in native code (segfault), os._exit or the out-of-memory killer; the other "
+        "runs went on"
+    )
+    return row
+
+
+def _exit_codes(exc: BaseException) -> str:
+    found = re.search(r"exit codes of the workers are \{(.*?)\}", str(exc))
+    return f"exit code {found.group(1)}" if found else type(exc).__name__
+
+
+def _executor(n_jobs: int) -> Any:
+    # joblib's own reusable loky executor (a new one if the last one broke): joblib.Parallel
+    # (tune, studies) reuses the same process-wide pool, and a bare loky executor lacks the
+    # memmapping state Parallel expects ('_temp_folder_manager').
+    from joblib.executor import get_memmapping_executor
+
+    return get_memmapping_executor(n_jobs)
+
+
+def _pool_pass(pending: deque[Task], n_jobs: int) -> Generator[dict[str, Any], None, list[Task]]:
+    """Run ``pending`` until it is empty or a worker dies; returns the tasks then in flight."""
+    from concurrent.futures import FIRST_COMPLETED, wait
+    from concurrent.futures.process import BrokenProcessPool
+
+    executor = _executor(n_jobs)
+    flight: dict[Any, Task] = {}
+    broken: list[Task] = []
+    try:
+        while pending or flight:
+            while pending and len(flight) < n_jobs and not broken:
+                task = pending.popleft()
+                flight[executor.submit(run_task, task)] = task
+            if not flight:
+                break
+            done, _ = wait(flight, return_when=FIRST_COMPLETED)
+            for future in done:
+                task = flight.pop(future)
+                try:
+                    yield future.result()
+                except BrokenProcessPool:
+                    broken.append(task)
+                except Exception as exc:  # unpicklable task or result
+                    yield failed_row(task, exc)
+    except BaseException:  # Ctrl-C or the caller stopped: leave no worker running
+        for future in flight:
+            future.cancel()
+        executor.shutdown(wait=False, kill_workers=True)
+        raise
+    return broken
+
+
+def _import_dask() -> Any:
+    try:
+        import distributed
+    except ImportError as exc:
+        raise MissingDependencyError(
+            'backend "dask" needs dask.distributed: pip install "ptc-ndof[dask]"'
+        ) from exc
+    return distributed
+
+
+def _run_dask(tasks: list[Task], n_jobs: int, client: Any) -> Iterator[dict[str, Any]]:
+    distributed = _import_dask()
+    owned: list[Any] = []  # what this call started and must close
+    if client is None:
+        cluster = distributed.LocalCluster(
+            n_workers=n_jobs, threads_per_worker=1, processes=True, dashboard_address=None
+        )
+        owned.append(cluster)
+        client = distributed.Client(cluster)
+        owned.insert(0, client)
+    elif isinstance(client, str):
+        client = distributed.Client(client)
+        owned.append(client)
+    try:
+        futures = client.map(run_task, tasks, pure=False)
+        by_future = dict(zip(futures, tasks, strict=True))
+        for future in distributed.as_completed(futures):
+            try:
+                yield future.result()
+            except Exception as exc:  # lost worker, unpicklable result...
+                yield failed_row(by_future[future], exc)
+    finally:
+        for obj in owned:
+            obj.close()
+
+
+def _import_ray() -> Any:
+    try:
+        import ray
+    except ImportError as exc:
+        raise MissingDependencyError(
+            'backend "ray" needs ray: pip install "ptc-ndof[ray]"'
+        ) from exc
+    return ray
+
+
+def _run_ray(tasks: list[Task], n_jobs: int, client: Any) -> Iterator[dict[str, Any]]:
+    ray = _import_ray()
+    started = False
+    if not ray.is_initialized():
+        if isinstance(client, str):
+            ray.init(address=client)
+        else:
+            ray.init(num_cpus=n_jobs, include_dashboard=False)
+        started = True
+    try:
+        remote = ray.remote(num_cpus=1)(run_task)
+        refs = {remote.remote(task): task for task in tasks}
+        pending = list(refs)
+        while pending:
+            done, pending = ray.wait(pending, num_returns=1)
+            try:
+                yield ray.get(done[0])
+            except Exception as exc:  # worker crash: ray.exceptions.RayError
+                yield failed_row(refs[done[0]], exc)
+    finally:
+        if started:
+            ray.shutdown()
+
+
+_RUNNERS: dict[str, Backend] = {
+    "processes": _run_processes,
+    "serial": _run_serial,
+    "dask": _run_dask,
+    "ray": _run_ray,
+}
+_EXTRAS: dict[str, Callable[[], Any]] = {"dask": _import_dask, "ray": _import_ray}
+
+BACKENDS = tuple(_RUNNERS)
+"""Backend names accepted by :func:`ptc_ndof.studies.sweep.sweep`."""
+
+
+def get_backend(name: str) -> Backend:
+    """The runner of backend ``name``, with its optional extra imported (fails before any work).
+
+    Raises:
+        UnknownNameError: ``name`` is not one of :data:`BACKENDS`.
+        MissingDependencyError: backend "dask" or "ray" without its extra installed.
+    """
+    if name not in _RUNNERS:
+        raise UnknownNameError(f"unknown sweep backend {name!r}; known: {', '.join(BACKENDS)}")
+    if name in _EXTRAS:
+        _EXTRAS[name]()
+    return _RUNNERS[name]

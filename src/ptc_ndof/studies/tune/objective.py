@@ -1,0 +1,142 @@
+"""What a trial measures and how the tuner scores it.
+
+:func:`evaluate` runs one trial's scenario (in a worker process) and returns its metrics;
+it never raises: a diverged or failed run comes back with ``status`` "diverged" or "error".
+Besides :func:`ptc_ndof.simulation.metrics.summary` it records, over the *tuning window*
+(t ≥ Tc for a law with a predefined time when Tc < 0.8 × duration, else the second half of the run):
+
+- ``ss_rms``, ``ss_max``: RMS and max of ‖e1‖ over the window, rad (``e_max_after_Tc`` is
+  ``ss_max`` under its README name);
+- ``peak_ratio``: max over joints of max_t |τ_i| / τ_lim,i for the joints with a finite effort
+  limit (the plant's; NaN when none is finite).
+
+The default objective (``"balanced"``), with the subscript 0 for the defaults' run on the
+same scenario (the yardstick; 1e-2 rad, 100 N·m/s and 100 N·m if the defaults failed):
+
+    J = ss_rms / ss_rms₀ + 0.05 · TV / TV₀ + 2 · saturation + 0.5 · max(0, P - 1)
+
+with TV the torque total variation per second, ``saturation`` the share of commanded samples
+beyond the plant's effort limits, and P = ``peak_ratio`` (or peak τ / peak τ₀ when no limit
+is finite). "tracking" is ss_rms / ss_rms₀ alone. A callable ``objective(m, m0) -> float``
+gets this trial's metrics m and the defaults' m0 (dicts of the keys above).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+import warnings
+from collections.abc import Callable, Mapping
+from typing import Any
+
+import numpy as np
+
+from ptc_ndof.errors import PtcError, SimulationDiverged, UnknownNameError
+from ptc_ndof.simulation import metrics
+
+__all__ = ["OBJECTIVES", "evaluate", "objective_function", "window_start"]
+
+FALLBACK = {"ss_rms": 1e-2, "torque_tv": 100.0, "peak_torque": 100.0}
+"""Yardsticks when the defaults' own run failed."""
+
+
+def window_start(scenario: Any) -> float:
+    """Start of the tuning window, s (see the module docstring)."""
+    from ptc_ndof.controllers import controller_class
+
+    duration = float(scenario.duration)
+    Tc = float(scenario.Tc)
+    if controller_class(scenario.controller).takes_Tc and Tc < 0.8 * duration:
+        return Tc
+    return 0.5 * duration
+
+
+def _peak_ratio(result: Any) -> float:
+    limits = result.meta.get("effort_limit") or []
+    lim = np.array([math.inf if x is None else x for x in limits], dtype=float)
+    finite = np.isfinite(lim)
+    if result.tau.size == 0 or not finite.any():
+        return math.nan
+    return float(np.max(np.max(np.abs(result.tau[:, finite]), axis=0) / lim[finite]))
+
+
+def measure(result: Any, t_start: float) -> dict[str, Any]:
+    """The trial metrics of a Result (module docstring)."""
+    out = dict(metrics.summary(result))
+    out["ss_rms"] = metrics.ss_rms(result, t_start)
+    out["ss_max"] = out["e_max_after_Tc"] = metrics.ss_max(result, t_start)
+    out["peak_ratio"] = _peak_ratio(result)
+    return {k: float(v) if isinstance(v, (int, float, np.floating)) else v for k, v in out.items()}
+
+
+def evaluate(job: tuple[Any, Any, float]) -> dict[str, Any]:
+    """Run one trial ``(scenario, guard, t_start)``; never raises (status says what happened).
+
+    ParameterWarnings (e.g. χ ≤ 1 for a sampled λ, μ) are silenced: the run says the rest.
+    """
+    scenario, guard, t_start = job
+    start = time.perf_counter()
+    row: dict[str, Any] = {"status": "complete", "error": None, "t_end": math.nan}
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            result = scenario.run(guard=guard)
+        row.update(measure(result, t_start))
+        row["status"] = str(result.meta.get("status", "complete"))
+        row["t_end"] = float(result.t[-1] + result.dt) if result.t.size else 0.0
+    except SimulationDiverged as exc:
+        row.update(status="diverged", error=str(exc), t_end=float(exc.t))
+    except PtcError as exc:
+        row.update(status="error", error=f"{type(exc).__name__}: {exc}")
+    except Exception as exc:  # a trial must never take the tuner down
+        row.update(status="error", error=f"{type(exc).__name__}: {exc}")
+    row["wall_time"] = time.perf_counter() - start
+    return row
+
+
+def _scale(m0: Mapping[str, Any], key: str) -> float:
+    value = m0.get(key, math.nan) if m0.get("status") == "complete" else math.nan
+    return (
+        float(value)
+        if isinstance(value, float) and value > 0 and math.isfinite(value)
+        else FALLBACK[key]
+    )
+
+
+def balanced(m: Mapping[str, Any], m0: Mapping[str, Any]) -> float:
+    """The default objective (module docstring)."""
+    peak = m["peak_ratio"]
+    if not math.isfinite(peak):
+        peak = m["peak_torque"] / _scale(m0, "peak_torque")
+    return (
+        m["ss_rms"] / _scale(m0, "ss_rms")
+        + 0.05 * m["torque_tv"] / _scale(m0, "torque_tv")
+        + 2.0 * m["saturation"]
+        + 0.5 * max(0.0, peak - 1.0)
+    )
+
+
+def tracking(m: Mapping[str, Any], m0: Mapping[str, Any]) -> float:
+    """ss_rms / ss_rms₀."""
+    return m["ss_rms"] / _scale(m0, "ss_rms")
+
+
+OBJECTIVES: dict[str, Callable[[Mapping[str, Any], Mapping[str, Any]], float]] = {
+    "balanced": balanced,
+    "tracking": tracking,
+}
+"""Named objectives (``tune(objective=...)``, ``ptc-ndof tune --objective``)."""
+
+
+def objective_function(
+    objective: str | Callable[..., float],
+) -> Callable[[Mapping[str, Any], Mapping[str, Any]], float]:
+    """The objective named (or given) by ``objective``."""
+    if callable(objective):
+        return objective
+    if objective not in OBJECTIVES:
+        raise UnknownNameError(
+            f"unknown objective {objective!r}; known: "
+            f"{', '.join(OBJECTIVES)}, or pass a callable f(m, m0) -> float"
+        )
+    return OBJECTIVES[objective]
