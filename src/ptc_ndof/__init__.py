@@ -32,7 +32,7 @@ from ptc_ndof.design.gains import suggest_gains, uncertainty_bound
 from ptc_ndof.errors import PtcError
 from ptc_ndof.model import Robot, load_robot
 from ptc_ndof.plant import Plant, PlantParams
-from ptc_ndof.scenario import Scenario, run
+from ptc_ndof.scenario import Scenario, run, run_batch
 from ptc_ndof.simulation import metrics
 from ptc_ndof.simulation.loop import DivergenceGuard, simulate
 from ptc_ndof.simulation.references import Reference, make_reference
@@ -67,6 +67,7 @@ __all__ = [
     "make_reference",
     "metrics",
     "run",
+    "run_batch",
     "simulate",
     "suggest_gains",
     "sweep",

@@ -18,6 +18,11 @@ from ptc_ndof.support.limits import require_memory
 from ptc_ndof.support.types import Gain
 from ptc_ndof.support.validation import per_joint
 
+ABA_CONVENTION = pin.Convention.WORLD
+"""The ABA of the true plant: Pinocchio's WORLD-frame variant, the one ``pin.abaInParallel``
+runs, so a batched run (:mod:`ptc_ndof.simulation.batch`) is bit for bit the single run (and
+it is the faster of the two on these arms)."""
+
 
 class Plant:
     """The true arm, stepped with ``pin.aba``.
@@ -170,7 +175,7 @@ class Plant:
 
     def acceleration(self, q: np.ndarray, v: np.ndarray, tau: np.ndarray, t: float) -> np.ndarray:
         """q'' = ABA(q, v, τ + d)."""
-        return pin.aba(self.model, self.data, q, v, tau + self.disturbance(t, v, q))
+        return pin.aba(self.model, self.data, q, v, tau + self.disturbance(t, v, q), ABA_CONVENTION)
 
     def step(self, tau: np.ndarray, t: float) -> None:
         """Advance the state by dt with the command ``tau`` (delayed, saturated, then held over
@@ -254,7 +259,7 @@ class Plant:
             v = self.v = np.ascontiguousarray(v, dtype=float).reshape(-1)
         applied = np.empty(n)
         forces(t, v, tau, pw, applied)
-        a = pin.aba(model, data, q, v, total)
+        a = pin.aba(model, data, q, v, total, ABA_CONVENTION)
         q_new, v_new = np.empty(n), np.empty(n)
         euler(q, v, a, pw, q_new, v_new)
         self.tau_applied = applied

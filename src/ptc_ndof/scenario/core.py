@@ -10,42 +10,31 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, NamedTuple
+from typing import Any
 
 import numpy as np
 import pinocchio as pin
 
-from ptc_ndof.controllers import Controller, controller_class, make_controller
+from ptc_ndof.controllers import controller_class, make_controller
 from ptc_ndof.design.feasibility import precheck, warn_if_infeasible
 from ptc_ndof.design.gains import default_gains
 from ptc_ndof.errors import DisturbanceError, ParameterError, ShapeError, UnknownNameError
 from ptc_ndof.model.loading import RobotSpec, is_robot_wrapper, load_robot, robot_label
 from ptc_ndof.model.robot import Robot
-from ptc_ndof.plant import Plant, PlantParams, default_plant_params, make_plant
+from ptc_ndof.plant import PlantParams, default_plant_params, make_plant
 from ptc_ndof.plant.disturbance import DisturbanceFn
 from ptc_ndof.plant.disturbance import describe as describe_disturbance
+from ptc_ndof.scenario.built import Built
+from ptc_ndof.simulation.batch import BatchResult
 from ptc_ndof.simulation.loop import DivergenceGuard, require_run_memory, simulate
 from ptc_ndof.simulation.references import REFERENCES, Reference, ReferenceSpec, make_reference
 from ptc_ndof.simulation.result import Result
 from ptc_ndof.simulation.world import World
 from ptc_ndof.support import validation
 from ptc_ndof.support.version import __version__
-
-
-class Built(NamedTuple):
-    """The objects a Scenario builds."""
-
-    robot: Robot
-    nominal: Robot
-    controller: Controller
-    plant: Plant
-    reference: Reference
-    q0: np.ndarray
-    v0: np.ndarray
-    world: World
 
 
 @dataclass(frozen=True)
@@ -194,20 +183,28 @@ class Scenario:
             Tc=float(self.Tc),
         )
 
-    def controller_parameters(self, world: World) -> dict[str, Any]:
-        """The controller's parameters on ``world``: :func:`~ptc_ndof.design.gains.default_gains`
-        under the user's ``controller_params``, with dt (and Tc where the law takes it)."""
-        params = {
-            **default_gains(
-                world.robot,
-                self.controller,
-                nominal_mass_scale=self.nominal_mass_scale,
-                plant_params=world.plant_params,
-                reference=self.reference,
-                dt=self.dt,
-            ),
-            **self.controller_params,
-        }
+    def default_parameters(self, world: World) -> dict[str, Any]:
+        """The gains the scenario uses where the user sets none:
+        :func:`~ptc_ndof.design.gains.default_gains` on ``world``'s robot and plant."""
+        return default_gains(
+            world.robot,
+            self.controller,
+            nominal_mass_scale=self.nominal_mass_scale,
+            plant_params=world.plant_params,
+            reference=self.reference,
+            dt=self.dt,
+        )
+
+    def controller_parameters(
+        self, world: World, *, defaults: Mapping[str, Any] | None = None
+    ) -> dict[str, Any]:
+        """The controller's parameters on ``world``: the designed defaults
+        (:meth:`default_parameters`, or ``defaults`` if already computed for this world's
+        plant) under the user's ``controller_params``, with dt (and Tc where the law takes
+        it)."""
+        if defaults is None:
+            defaults = self.default_parameters(world)
+        params = {**defaults, **self.controller_params}
         params.setdefault("dt", self.dt)
         if controller_class(self.controller).takes_Tc:
             params.setdefault("Tc", self.Tc)
@@ -280,6 +277,12 @@ class Scenario:
         v0 = np.zeros(n) if self.v0 is None else _vector("v0", self.v0, n)
         q0 = angles if robot.is_euclidean else robot.angles_to_q(angles)
         return q0, v0
+
+    def run_batch(self, variants: Sequence[Mapping[str, Any]], **options: Any) -> BatchResult:
+        """:func:`ptc_ndof.run_batch` of this scenario (same options)."""
+        from ptc_ndof.scenario.batch import run_batch
+
+        return run_batch(self, variants, **options)
 
     def run(
         self,
