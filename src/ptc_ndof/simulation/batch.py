@@ -16,7 +16,6 @@ keeping B × steps × n logs unless asked for. The public entry point is
 from __future__ import annotations
 
 import math
-import os
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
@@ -53,7 +52,8 @@ class BatchResult:
         errors: Why a variant stopped (the single run's divergence message), or None.
         t_end: s, simulated time each variant reached.
         extras: Per variant: ``ss_rms_window`` / ``ss_max_window`` (the extra window's RMS and
-            max of ‖e1‖, rad) and ``peak_per_joint`` (max |τ_i|, N·m).
+            max of ‖e1‖, rad), ``peak_per_joint`` (max |τ_i|, N·m) and ``effort_limit`` (the
+            plant's, N·m).
         meta: The batch: size, threads, paths taken, steps, wall and control time (s).
     """
 
@@ -103,8 +103,15 @@ class BatchResult:
 
 
 def default_threads(batch: int) -> int:
-    """Threads of the batched Pinocchio calls: the machine's cores, at most one per variant."""
-    return max(1, min(os.cpu_count() or 1, batch))
+    """Threads of the batched Pinocchio calls by default: one.
+
+    Each lockstep step makes two short parallel calls (a few µs of work per variant); on a
+    machine whose cores are busy with anything else, a thread preempted at their barrier
+    stalls the whole step (measured: 25 µs a Panda state-step instead of 5 with 2 threads on
+    2 loaded cores). Pass ``threads=`` (``--threads``) on an otherwise idle machine.
+    """
+    del batch
+    return 1
 
 
 def simulate_batch(
@@ -128,7 +135,7 @@ def simulate_batch(
         guard: Divergence bounds of every variant.
         log_every: Metrics (and kept logs) use steps 0, k, 2k... as a single run with
             ``log_every=k`` would.
-        threads: Threads of Pinocchio's batched calls (default: :func:`default_threads`).
+        threads: Threads of Pinocchio's batched calls (default 1: :func:`default_threads`).
         keep: "metrics" or "all" (also each variant's Result, :meth:`BatchResult.result`).
         feasible: The ``feasible`` metric per lane (the pre-run check; nan: unchecked).
         result_meta: meta of variant i's Result (with keep="all").
@@ -159,7 +166,7 @@ def simulate_batch(
         batch.status.append(status)
         batch.errors.append(error)
         batch.t_end.append(t_end)
-        batch.extras.append(_extras(out, b, status))
+        batch.extras.append({**_extras(out, b, status), "effort_limit": lane.plant.effort.copy()})
         if keep == "all":
             meta = result_meta(b) if result_meta is not None else {}
             batch.results.append(_result(out, b, meta, status, log_every, t_end, world.dt))

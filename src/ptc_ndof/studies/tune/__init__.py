@@ -21,6 +21,7 @@ defaults on the objective. The first trial is :func:`ptc_ndof.suggest_gains` of 
 
 from __future__ import annotations
 
+import itertools
 import json
 import math
 import os
@@ -36,7 +37,12 @@ from ptc_ndof.design.feasibility import precheck, warn_if_infeasible
 from ptc_ndof.design.guards import designed_start, sampled_loop_guards
 from ptc_ndof.errors import MissingDependencyError, ParameterError
 from ptc_ndof.simulation.loop import DivergenceGuard
-from ptc_ndof.studies.tune.objective import OBJECTIVES, evaluate, objective_function, window_start
+from ptc_ndof.studies.tune.objective import (
+    OBJECTIVES,
+    evaluate_batch,
+    objective_function,
+    window_start,
+)
 from ptc_ndof.studies.tune.runner import BACKENDS, check_backend, executor
 from ptc_ndof.studies.tune.space import SPACES, Range, search_space
 from ptc_ndof.support import validation
@@ -47,6 +53,9 @@ if TYPE_CHECKING:
     from ptc_ndof.simulation.world import World
 
 __all__ = ["BACKENDS", "OBJECTIVES", "SPACES", "TUNING_GUARD", "Range", "TuneResult", "tune"]
+
+BATCH_SIZE = 8
+"""Trials per lockstep batch by default (TPE asks that many at once)."""
 
 TUNING_GUARD = DivergenceGuard(max_velocity=100.0, max_error=20.0, check_every=50)
 """Divergence bounds of a trial: tighter than a plain run's, so a bad trial stops early."""
@@ -175,6 +184,7 @@ def tune(
     fixed: Mapping[str, Any] | None = None,
     *,
     n_jobs: int | None = None,
+    batch_size: int | None = None,
     client: Any = None,
     guard: DivergenceGuard = TUNING_GUARD,
     progress: Callable[[int, int, float], None] | None = None,
@@ -192,7 +202,11 @@ def tune(
         seed: Seed of the TPE sampler (same seed and n_jobs: same result on every backend).
         space: {name: (low, high[, log])} ranges overriding or extending the class's space.
         fixed: {name: value} applied to every trial and not searched.
-        n_jobs: Trials per batch, and workers (default: ``os.cpu_count()``).
+        n_jobs: Workers a batch is split over on the processes, dask and ray backends
+            (default: ``os.cpu_count()``).
+        batch_size: Trials asked of the optimiser at once and run in one lockstep batch
+            (:func:`ptc_ndof.run_batch`; default: ``max(8, n_jobs)``). Same seed and
+            batch_size: same result on every backend.
         client: Dask client / address or Ray address (dask and ray backends).
         guard: Divergence bounds of each trial (default :data:`TUNING_GUARD`).
         progress: Called as progress(done, total, best) after each batch.
@@ -209,6 +223,11 @@ def tune(
     validation.seed(seed)
     check_backend(backend, client)
     jobs = (os.cpu_count() or 1) if n_jobs is None else validation.integer("n_jobs", n_jobs, 1)
+    size = (
+        max(BATCH_SIZE, jobs)
+        if batch_size is None
+        else validation.integer("batch_size", batch_size, 1, "(trials run in one batch)")
+    )
     score = objective_function(objective)
     optuna = _optuna()
     fixed = dict(fixed or {})
@@ -234,7 +253,7 @@ def tune(
     m0: dict[str, Any] = {}
     with executor(backend, jobs, client) as run:
         while len(rows) < trials:
-            asked = [study.ask() for _ in range(min(jobs, trials - len(rows)))]
+            asked = [study.ask() for _ in range(min(size, trials - len(rows)))]
             values = [
                 {
                     name: t.suggest_float(name, r.low, r.high, log=r.log)
@@ -242,10 +261,10 @@ def tune(
                 }
                 for t in asked
             ]
-            batch = [(scenario.with_params(**guards, **fixed, **v), guard, t_start) for v in values]
+            variants = [{"controller_params": {**guards, **fixed, **v}} for v in values]
             if not m0:  # the defaults' run joins the first batch
-                batch.append((scenario, guard, t_start))
-            results = run(evaluate, batch)
+                variants.append({})
+            results = _evaluate(run, backend, jobs, scenario, world, variants, guard, t_start)
             if not m0:
                 m0 = results.pop()
             for trial, v, m in zip(asked, values, results, strict=True):
@@ -264,6 +283,7 @@ def tune(
         {
             "backend": backend,
             "n_jobs": jobs,
+            "batch_size": size,
             "seed": int(seed),
             "trials": trials,
             "objective": objective if isinstance(objective, str) else "callable",
@@ -274,6 +294,27 @@ def tune(
     )
     found.meta["wall_time"] = time.perf_counter() - start
     return found
+
+
+def _evaluate(
+    run: Callable[..., list[Any]],
+    backend: str,
+    jobs: int,
+    scenario: Scenario,
+    world: World,
+    variants: list[dict[str, Any]],
+    guard: DivergenceGuard,
+    t_start: float,
+) -> list[dict[str, Any]]:
+    """One row per variant, in order: the whole batch in one lockstep run on this process's
+    world (serial), or split into ``jobs`` contiguous lockstep runs on the workers."""
+    if backend == "serial" or jobs == 1 or len(variants) == 1:
+        return evaluate_batch((scenario, variants, guard, t_start), world)
+    parts = min(jobs, len(variants))
+    bounds = np.linspace(0, len(variants), parts + 1).round().astype(int)
+    chunks = [variants[lo:hi] for lo, hi in itertools.pairwise(bounds)]
+    done = run(evaluate_batch, [(scenario, chunk, guard, t_start) for chunk in chunks if chunk])
+    return [row for rows in done for row in rows]
 
 
 def _tell(

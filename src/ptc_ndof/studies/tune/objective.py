@@ -34,7 +34,7 @@ import numpy as np
 from ptc_ndof.errors import PtcError, SimulationDiverged, UnknownNameError
 from ptc_ndof.simulation import metrics
 
-__all__ = ["OBJECTIVES", "evaluate", "objective_function", "window_start"]
+__all__ = ["OBJECTIVES", "evaluate", "evaluate_batch", "objective_function", "window_start"]
 
 FALLBACK = {"ss_rms": 1e-2, "torque_tv": 100.0, "peak_torque": 100.0}
 """Yardsticks when the defaults' own run failed."""
@@ -91,6 +91,61 @@ def evaluate(job: tuple[Any, Any, float]) -> dict[str, Any]:
     except Exception as exc:  # a trial must never take the tuner down
         row.update(status="error", error=f"{type(exc).__name__}: {exc}")
     row["wall_time"] = time.perf_counter() - start
+    return row
+
+
+def evaluate_batch(
+    job: tuple[Any, list[dict[str, Any]], Any, float], world: Any = None
+) -> list[dict[str, Any]]:
+    """Run the trials ``(scenario, variants, guard, t_start)`` as one lockstep batch
+    (:func:`ptc_ndof.run_batch`, the scenario's ``world`` reused if given) and return one
+    row per variant, as :func:`evaluate` would; never raises. A batch that cannot be built
+    (a variant's impossible gains) is run variant by variant, so only that trial fails."""
+    from ptc_ndof.scenario import run_batch
+
+    scenario, variants, guard, t_start = job
+    start = time.perf_counter()
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            batch = run_batch(scenario, variants, guard=guard, window_start=t_start, world=world)
+    except Exception as exc:
+        if len(variants) > 1:
+            return [evaluate_batch((scenario, [v], guard, t_start), world)[0] for v in variants]
+        return [
+            {
+                "status": "error",
+                "error": f"{type(exc).__name__}: {exc}",
+                "t_end": math.nan,
+                "wall_time": time.perf_counter() - start,
+            }
+        ]
+    share = (time.perf_counter() - start) / len(variants)
+    return [_batch_row(batch, i, share) for i in range(len(batch))]
+
+
+def _batch_row(batch: Any, i: int, wall_time: float) -> dict[str, Any]:
+    """The trial metrics of variant i of a BatchResult (what :func:`measure` reads off a
+    Result, from the batch's accumulators)."""
+    row: dict[str, Any] = {"status": batch.status[i], "error": batch.errors[i]}
+    row["t_end"] = batch.t_end[i]
+    if batch.status[i] == "complete":
+        extras = batch.extras[i]
+        out = dict(batch.summaries[i])
+        out["ss_rms"] = extras["ss_rms_window"]
+        out["ss_max"] = out["e_max_after_Tc"] = extras["ss_max_window"]
+        lim = np.asarray(extras["effort_limit"], dtype=float)
+        finite = np.isfinite(lim)
+        peak = extras["peak_per_joint"]
+        out["peak_ratio"] = (
+            float(np.max(peak[finite] / lim[finite]))
+            if finite.any() and peak is not None
+            else math.nan
+        )
+        row.update(
+            {k: float(v) if isinstance(v, (int, float, np.floating)) else v for k, v in out.items()}
+        )
+    row["wall_time"] = wall_time
     return row
 
 
