@@ -112,8 +112,9 @@ def test_an_unusable_out_fails_before_any_run(tmp_path) -> None:
 
 
 def test_cli_sweep_interrupted_then_resumed(tmp_path, monkeypatch, capsys) -> None:
-    backends = sys.modules["ptc_ndof.studies.sweep.backends"]
-    real = backends.run_task
+    # runs of one world go in one lockstep batch: Ctrl-C while its third run is prepared
+    worker = sys.modules["ptc_ndof.studies.sweep.worker"]
+    real = worker._scenario
     calls = []
 
     def ctrl_c_on_third(task):
@@ -137,13 +138,11 @@ def test_cli_sweep_interrupted_then_resumed(tmp_path, monkeypatch, capsys) -> No
         str(out),
         "--quiet",
     ]
-    monkeypatch.setattr(backends, "run_task", ctrl_c_on_third)
+    monkeypatch.setattr(worker, "_scenario", ctrl_c_on_third)
     assert cli.main(argv) == 130
     err = capsys.readouterr().err
     assert f"2 finished rows kept in {journal_path(out)}" in err and "--resume" in err
-    monkeypatch.setattr(
-        backends, "run_task", lambda task: (calls.append(task.index), real(task))[1]
-    )
+    monkeypatch.setattr(worker, "_scenario", lambda task: (calls.append(task.index), real(task))[1])
     assert cli.main([*argv, "--resume"]) == 0
     assert calls == [0, 1, 2, 2, 3]
     assert "4 runs, 0 failed" in capsys.readouterr().out
@@ -153,8 +152,8 @@ def test_cli_sweep_interrupted_then_resumed(tmp_path, monkeypatch, capsys) -> No
 def test_cli_sweep_out_folder_fails_before_the_runs(tmp_path, monkeypatch, capsys) -> None:
     monkeypatch.setattr(
         sys.modules["ptc_ndof.studies.sweep.backends"],
-        "run_task",
-        lambda task: pytest.fail("a run started"),
+        "run_tasks",
+        lambda tasks: pytest.fail("a run started"),
     )
     assert (
         cli.main(

@@ -103,6 +103,21 @@ def add_bench(sub: Any) -> None:
         help="chain sizes for --scaling",
     )
     p.add_argument("--out", default="benchmarks/out", help="output directory for --scaling")
+    p.add_argument(
+        "--batch",
+        action="store_true",
+        help="the batched engine instead: run_batch state-step vs rneaInParallel + "
+        "abaInParallel per state, and the many-run workloads (tune, sweep, runs)",
+    )
+    p.add_argument("--batch-size", type=int, default=64, help="variants of --batch (B)")
+    p.add_argument("--threads", default="1,2", help="thread counts of --batch (comma-separated)")
+    p.add_argument(
+        "--tune-trials",
+        type=int,
+        default=100,
+        help="trials of the tune workload of --batch (0: skip it)",
+    )
+    p.add_argument("--save", default=None, help="also write the --batch report as JSON here")
 
 
 def cmd_bench(args: argparse.Namespace) -> int:
@@ -111,7 +126,30 @@ def cmd_bench(args: argparse.Namespace) -> int:
     def progress(step: str) -> None:
         print(f"... {step}", file=sys.stderr)
 
-    if args.scaling:
+    if args.batch:
+        from ptc_ndof.cli.common import numbers
+        from ptc_ndof.studies.bench.batch import bench_batch, format_batch_report
+        from ptc_ndof.support.atomic import check_writable, write_text
+        from ptc_ndof.support.validation import integer
+
+        threads = [
+            integer("--threads", x, 1, integral_floats=True)
+            for x in numbers("--threads", args.threads) or ()
+        ]
+        if args.save:
+            check_writable(args.save, "--save file")
+        report = bench_batch(
+            batch=integer("--batch-size", args.batch_size, 1),
+            threads=threads,
+            rounds=integer("--rounds", min(args.rounds, 30), 1),
+            tune_trials=max(0, int(args.tune_trials)),
+            workloads=not args.no_long,
+            progress=progress,
+        )
+        text = format_batch_report(report)
+        if args.save:
+            write_text(args.save, json.dumps(report, indent=1) + "\n", kind="JSON")
+    elif args.scaling:
         report = bench.scaling_report_from_args(args, progress=progress)
         text = bench.format_scaling_report(report)
     else:

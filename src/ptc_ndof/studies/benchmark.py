@@ -352,7 +352,8 @@ def benchmark(
     tasks = _tasks(base, robot_names, plant_specs, refs, ctrl_specs, gains, trials, guard)
     start = time.perf_counter()
     rows: list[dict[str, Any]] = []
-    for row in runner(tasks, jobs, client):
+    # one cell a job: every cell is its own world (and its step cost is timed alone)
+    for row in runner([[task] for task in tasks], jobs, client):
         if row["status"] == "interrupted":  # Ctrl-C reached the simulation loop
             raise KeyboardInterrupt
         rows.append(row)

@@ -80,7 +80,7 @@ from ptc_ndof.studies.sweep.journal import (
     task_key,
 )
 from ptc_ndof.studies.sweep.table import TIMINGS, SweepTable
-from ptc_ndof.studies.sweep.worker import run_task
+from ptc_ndof.studies.sweep.worker import batches, run_task
 
 __all__ = [
     "BACKENDS",
@@ -180,7 +180,8 @@ def sweep(
     start = time.perf_counter()
     with contextlib.ExitStack() as stack:
         journal = None if out is None else stack.enter_context(RowJournal(out, kept))
-        rows = _collect(runner(todo, jobs, client), journal, progress, len(tasks), len(kept))
+        work = batches(todo, 1 if backend == "serial" else jobs)
+        rows = _collect(runner(work, jobs, client), journal, progress, len(tasks), len(kept))
         rows = sorted(kept + rows, key=lambda r: r["run"])
         meta = {
             "backend": backend,

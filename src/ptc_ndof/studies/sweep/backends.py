@@ -1,5 +1,10 @@
 """Where the runs of a sweep execute: the backend registry (serial, joblib processes, Dask,
-Ray). Dask and Ray are optional extras, imported only when asked for."""
+Ray). Dask and Ray are optional extras, imported only when asked for.
+
+A backend gets the runs in lockstep batches (:func:`~ptc_ndof.studies.sweep.worker.batches`:
+runs that share a world) and hands one batch at a time to a worker
+(:func:`~ptc_ndof.studies.sweep.worker.run_tasks`), so the workers split batches, not single
+runs; every row is yielded as its batch finishes."""
 
 from __future__ import annotations
 
@@ -10,32 +15,34 @@ from typing import Any
 
 from ptc_ndof.errors import MissingDependencyError, UnknownNameError
 from ptc_ndof.studies.sweep.grid import Task
-from ptc_ndof.studies.sweep.worker import failed_row, run_task
+from ptc_ndof.studies.sweep.worker import failed_row, run_task, run_tasks
 
 __all__ = ["BACKENDS", "Backend", "get_backend"]
 
-Backend = Callable[[list[Task], int, Any], Iterator[dict[str, Any]]]
-"""``backend(tasks, n_jobs, client)`` yields one row per task, in any order."""
+Backend = Callable[[list[list[Task]], int, Any], Iterator[dict[str, Any]]]
+"""``backend(batches, n_jobs, client)`` yields one row per task, in any order."""
 
 
-def _run_serial(tasks: list[Task], n_jobs: int, client: Any) -> Iterator[dict[str, Any]]:
-    for task in tasks:
-        yield run_task(task)
+def _run_serial(batches: list[list[Task]], n_jobs: int, client: Any) -> Iterator[dict[str, Any]]:
+    for batch in batches:
+        yield from run_tasks(batch)
 
 
-def _run_processes(tasks: list[Task], n_jobs: int, client: Any) -> Iterator[dict[str, Any]]:
-    """joblib's loky pool, one future per task, at most ``n_jobs`` in flight.
+def _run_processes(batches: list[list[Task]], n_jobs: int, client: Any) -> Iterator[dict[str, Any]]:
+    """joblib's loky pool, one future per batch, at most ``n_jobs`` in flight.
 
     A dying worker (segfault, ``os._exit``, OOM killer) breaks the pool and fails every
-    future in flight; those tasks are rerun one at a time, so the one that kills its worker
-    again is named in a failure row, and the pool is rebuilt for the rest.
+    future in flight; the tasks of those batches are rerun one at a time, so the one that
+    kills its worker again is named in a failure row, and the pool is rebuilt for the rest.
     """
     from concurrent.futures.process import BrokenProcessPool
 
-    pending = deque(tasks)
+    pending = deque(batches)
     while pending:
         suspects = yield from _pool_pass(pending, n_jobs)
-        for task in suspects:  # alone in the pool: a crash now is this task's
+        for task in (
+            t for batch in suspects for t in batch
+        ):  # alone in the pool: a crash now is this task's
             future = _executor(n_jobs).submit(run_task, task)
             try:
                 yield future.result()
@@ -70,30 +77,34 @@ def _executor(n_jobs: int) -> Any:
     return get_memmapping_executor(n_jobs)
 
 
-def _pool_pass(pending: deque[Task], n_jobs: int) -> Generator[dict[str, Any], None, list[Task]]:
-    """Run ``pending`` until it is empty or a worker dies; returns the tasks then in flight."""
+def _pool_pass(
+    pending: deque[list[Task]], n_jobs: int
+) -> Generator[dict[str, Any], None, list[list[Task]]]:
+    """Run ``pending`` until it is empty or a worker dies; returns the batches then in
+    flight."""
     from concurrent.futures import FIRST_COMPLETED, wait
     from concurrent.futures.process import BrokenProcessPool
 
     executor = _executor(n_jobs)
-    flight: dict[Any, Task] = {}
-    broken: list[Task] = []
+    flight: dict[Any, list[Task]] = {}
+    broken: list[list[Task]] = []
     try:
         while pending or flight:
             while pending and len(flight) < n_jobs and not broken:
-                task = pending.popleft()
-                flight[executor.submit(run_task, task)] = task
+                batch = pending.popleft()
+                flight[executor.submit(run_tasks, batch)] = batch
             if not flight:
                 break
             done, _ = wait(flight, return_when=FIRST_COMPLETED)
             for future in done:
-                task = flight.pop(future)
+                batch = flight.pop(future)
                 try:
-                    yield future.result()
+                    yield from future.result()
                 except BrokenProcessPool:
-                    broken.append(task)
+                    broken.append(batch)
                 except Exception as exc:  # unpicklable task or result
-                    yield failed_row(task, exc)
+                    for task in batch:
+                        yield failed_row(task, exc)
     except BaseException:  # Ctrl-C or the caller stopped: leave no worker running
         for future in flight:
             future.cancel()
@@ -112,7 +123,7 @@ def _import_dask() -> Any:
     return distributed
 
 
-def _run_dask(tasks: list[Task], n_jobs: int, client: Any) -> Iterator[dict[str, Any]]:
+def _run_dask(batches: list[list[Task]], n_jobs: int, client: Any) -> Iterator[dict[str, Any]]:
     distributed = _import_dask()
     owned: list[Any] = []  # what this call started and must close
     if client is None:
@@ -126,13 +137,14 @@ def _run_dask(tasks: list[Task], n_jobs: int, client: Any) -> Iterator[dict[str,
         client = distributed.Client(client)
         owned.append(client)
     try:
-        futures = client.map(run_task, tasks, pure=False)
-        by_future = dict(zip(futures, tasks, strict=True))
+        futures = client.map(run_tasks, batches, pure=False)
+        by_future = dict(zip(futures, batches, strict=True))
         for future in distributed.as_completed(futures):
             try:
-                yield future.result()
+                yield from future.result()
             except Exception as exc:  # lost worker, unpicklable result...
-                yield failed_row(by_future[future], exc)
+                for task in by_future[future]:
+                    yield failed_row(task, exc)
     finally:
         for obj in owned:
             obj.close()
@@ -148,7 +160,7 @@ def _import_ray() -> Any:
     return ray
 
 
-def _run_ray(tasks: list[Task], n_jobs: int, client: Any) -> Iterator[dict[str, Any]]:
+def _run_ray(batches: list[list[Task]], n_jobs: int, client: Any) -> Iterator[dict[str, Any]]:
     ray = _import_ray()
     started = False
     if not ray.is_initialized():
@@ -158,15 +170,16 @@ def _run_ray(tasks: list[Task], n_jobs: int, client: Any) -> Iterator[dict[str, 
             ray.init(num_cpus=n_jobs, include_dashboard=False)
         started = True
     try:
-        remote = ray.remote(num_cpus=1)(run_task)
-        refs = {remote.remote(task): task for task in tasks}
+        remote = ray.remote(num_cpus=1)(run_tasks)
+        refs = {remote.remote(batch): batch for batch in batches}
         pending = list(refs)
         while pending:
             done, pending = ray.wait(pending, num_returns=1)
             try:
-                yield ray.get(done[0])
+                yield from ray.get(done[0])
             except Exception as exc:  # worker crash: ray.exceptions.RayError
-                yield failed_row(refs[done[0]], exc)
+                for task in refs[done[0]]:
+                    yield failed_row(task, exc)
     finally:
         if started:
             ray.shutdown()
