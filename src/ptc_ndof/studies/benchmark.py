@@ -252,8 +252,8 @@ class _Tuned:
     def __call__(self, scenario: Scenario) -> Scenario:
         import ptc_ndof.studies.tune as tuner
 
-        # serial inside the cell's worker (the matrix is what runs in parallel), one trial per
-        # batch: the same result on every backend and machine
+        # serial inside the cell's worker (the matrix is what runs in parallel), trials in
+        # lockstep batches of the tuner's default size: the same result on every backend
         found = tuner.tune(scenario, trials=self.trials, seed=self.seed, backend="serial", n_jobs=1)
         params = dict(found.params)
         return dataclasses.replace(
@@ -264,8 +264,8 @@ class _Tuned:
 def _check_tuner() -> None:
     if importlib.util.find_spec("ptc_ndof.studies.tune") is None:
         raise MissingDependencyError(
-            "tuned gains need the tuner ptc_ndof.tune (issue 12), which this version does not "
-            "have yet; run the benchmark with its default gains (drop --tuned / tuned=True)"
+            "tuned gains need the tuner ptc_ndof.tune, which this installation does not have; "
+            "run the benchmark with its default gains (drop --tuned / tuned=True)"
         )
 
 
