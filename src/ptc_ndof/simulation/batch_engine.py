@@ -255,6 +255,12 @@ class Lockstep:
                 q_ref, v_ref, a_ref = _sample_reference(reference, t_chunk)
                 _check_reference(q_ref, v_ref, a_ref, c1 - c0, n, c0)
                 q_cfg = q_ref if euclidean else self.world.robot.angles_to_q(q_ref)
+                if self.compiled_laws and self.compiled_plant and not self.keep_logs:
+                    k, spent, stopped = self._fused_chunk(c0, t_chunk, q_cfg, v_ref, a_ref)
+                    control_time += spent
+                    if stopped:
+                        break
+                    continue
                 for r, tk in enumerate(t_chunk.tolist()):
                     k = c0 + r
                     logged = k % self.log_every == 0
@@ -295,6 +301,55 @@ class Lockstep:
             e_at_rows=self.imeta[:, bk.Meta.E_AT_ROW].copy(),
             logs=self.logs if self.keep_logs else {},
         )
+
+    def _fused_chunk(
+        self,
+        c0: int,
+        t_chunk: np.ndarray,
+        q_ref: np.ndarray,
+        v_ref: np.ndarray,
+        a_ref: np.ndarray,
+    ) -> tuple[int, float, bool]:
+        """The steps of one reference chunk on the all-compiled path, with the calls of
+        :meth:`_control`, :meth:`_observe_and_force` and :meth:`_advance` inlined (the
+        Python loop is most of a step's cost at small B). Returns (last step, control time,
+        every variant stopped)."""
+        pre, mid, perf = bk.lockstep_pre, bk.lockstep_mid, time.perf_counter
+        q, v, a, u, tau, force = self.q, self.v, self.a, self.u, self.tau, self.force
+        qT, vT, aT, uT, tauT, forceT = q.T, v.T, a.T, u.T, tau.T, force.T
+        fw, diag, imeta, fmeta, acc, accj = (
+            self.fw, self.diag, self.imeta, self.fmeta, self.acc, self.accj
+        )  # fmt: skip
+        re, im, tw, wrow, pw, applied = (
+            self.dft_re, self.dft_im, self.twiddle, self.window_row, self.pw, self.applied
+        )  # fmt: skip
+        dt, every, threads = self.dt, self.log_every, self.threads
+        single = self.nominal_pool is None
+        nominal, nominal_data = self.world.nominal.model, self.nominal_data
+        true, true_data = self.lanes[0].plant.model, self.true_data
+        pools = (self.nominal_pool, self.true_pool)
+        rnea_all, aba_all, rnea, aba = pin.rneaInParallel, pin.abaInParallel, pin.rnea, pin.aba
+        spent, k = 0.0, c0
+        for r, tk in enumerate(t_chunk.tolist()):
+            k = c0 + r
+            tic = perf()
+            pre(k == 0, tk, q, v, a, dt, q_ref[r], v_ref[r], a_ref[r], fw, u, imeta)
+            if single:
+                tau[0] = rnea(nominal, nominal_data, q[0], v[0], u[0])
+            else:
+                rnea_all(threads, pools[0], qT, vT, uT, tauT)
+            spent += perf() - tic
+            mid(
+                k, tk, k % every == 0, q, v, tau, fw, diag, imeta, fmeta, acc, accj, re, im,
+                tw, wrow, pw, applied, force,
+            )  # fmt: skip
+            if single:
+                a[0] = aba(true, true_data, q[0], v[0], force[0], _WORLD)
+            else:
+                aba_all(threads, pools[1], qT, vT, forceT, aT)
+            if r % 64 == 63 and not imeta[:, bk.Meta.ACTIVE].any():
+                return k, spent, True
+        return k, spent, not imeta[:, bk.Meta.ACTIVE].any()
 
     def _control(
         self, k: int, t: float, q_ref: np.ndarray, v_ref: np.ndarray, a_ref: np.ndarray
