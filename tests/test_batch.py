@@ -156,3 +156,10 @@ def test_the_world_is_built_once_and_robots_are_copies() -> None:
     second.model.inertias[1].mass = 99.0  # changing one caller's robot ...
     assert ptc_ndof.load_robot("panda").model.inertias[1].mass != 99.0  # ... leaves the rest
     assert first.model.inertias[1].mass != 99.0
+
+
+def test_a_variant_off_the_compiled_path_leaves_the_others_on_it() -> None:
+    variants = [{}, {"plant": {"noise_q": 1e-3}, "seed": 2}, {"controller_params": {"k": 15.0}}]
+    batch = ptc_ndof.run_batch(Scenario(duration=1.5), variants)
+    assert batch.meta["groups"] == 2 and batch.meta["plant"] == "compiled+per-variant"
+    _check(Scenario(duration=1.5), variants)

@@ -25,7 +25,13 @@ import numpy as np
 from ptc_ndof.controllers.base import DIAGNOSTICS
 from ptc_ndof.errors import MissingDependencyError, ParameterError
 from ptc_ndof.simulation import batch_kernels as bk
-from ptc_ndof.simulation.batch_engine import Lane, Lockstep, LockstepOutcome, bad_sample
+from ptc_ndof.simulation.batch_engine import (
+    Lane,
+    Lockstep,
+    LockstepOutcome,
+    bad_sample,
+    compiled_law,
+)
 from ptc_ndof.simulation.loop import DivergenceGuard
 from ptc_ndof.simulation.metrics import METRICS
 from ptc_ndof.simulation.result import Result
@@ -151,13 +157,24 @@ def simulate_batch(
     log_every = validation.integer("log_every", log_every, 1, "(keep every k-th step)")
     threads = default_threads(len(lanes)) if threads is None else threads
     threads = validation.integer("threads", threads, 1, "(threads of the batched calls)")
-    engine = Lockstep(world, list(lanes), guard, log_every, threads, keep == "all")
-    with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
-        out = engine.run()
+    groups: dict[tuple[bool, bool], list[int]] = {}
+    for i, lane in enumerate(lanes):  # a variant off the compiled path keeps the rest on it
+        groups.setdefault(path_of(lane, lanes[0]), []).append(i)
+    placed: dict[int, tuple[LockstepOutcome, int]] = {}
+    metas = []
+    for members in groups.values():
+        engine = Lockstep(
+            world, [lanes[i] for i in members], guard, log_every, threads, keep == "all"
+        )
+        with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+            outcome = engine.run()
+        metas.append(_batch_meta(engine, outcome))
+        placed.update({i: (outcome, b) for b, i in enumerate(members)})
     variants = [dict(v) for v in variants] if variants is not None else [{} for _ in lanes]
     feasible = list(feasible) if feasible is not None else [math.nan] * len(lanes)
-    batch = BatchResult(variants, [], [], [], [], [], meta=_batch_meta(engine, out))
-    for b, lane in enumerate(lanes):
+    batch = BatchResult(variants, [], [], [], [], [], meta=_merged_meta(metas))
+    for i, lane in enumerate(lanes):
+        out, b = placed[i]
         status, error, t_end = _status(out, b, world.dt)
         summary = _summary(out, b, lane, world.dt * log_every, feasible[b])
         if status != "complete":
@@ -168,9 +185,33 @@ def simulate_batch(
         batch.t_end.append(t_end)
         batch.extras.append({**_extras(out, b, status), "effort_limit": lane.plant.effort.copy()})
         if keep == "all":
-            meta = result_meta(b) if result_meta is not None else {}
+            meta = result_meta(i) if result_meta is not None else {}
             batch.results.append(_result(out, b, meta, status, log_every, t_end, world.dt))
     return batch
+
+
+def path_of(lane: Lane, first: Lane) -> tuple[bool, bool]:
+    """(compiled law, compiled plant) of a lane: which lockstep group it runs in."""
+    law = compiled_law(lane.controller) is not None and lane.controller.nominal.euclidean
+    plant = getattr(lane.plant, "_fast", None) is not None and (
+        lane.plant.model is first.plant.model or lane.plant.model == first.plant.model
+    )
+    return law, plant
+
+
+def _merged_meta(metas: list[dict[str, Any]]) -> dict[str, Any]:
+    """One meta for the batch: sizes and times summed, the paths of its groups."""
+    if len(metas) == 1:
+        return metas[0]
+    out = dict(metas[0])
+    for key in ("batch", "wall_time", "control_time"):
+        out[key] = sum(m[key] for m in metas)
+    for key in ("laws", "plant"):
+        out[key] = "+".join(sorted({m[key] for m in metas}))
+    states = sum(m["batch"] * m["steps"] for m in metas)
+    out["us_per_state_step"] = 1e6 * out["wall_time"] / max(states, 1)
+    out["groups"] = len(metas)
+    return out
 
 
 def _batch_meta(engine: Lockstep, out: LockstepOutcome) -> dict[str, Any]:

@@ -38,7 +38,7 @@ from ptc_ndof.simulation.metrics import CHATTER_CUTOFF, SETTLE_BAND, SS_START
 if TYPE_CHECKING:
     from ptc_ndof.simulation.world import World
 
-__all__ = ["Lane", "Lockstep", "LockstepOutcome"]
+__all__ = ["Lane", "Lockstep", "LockstepOutcome", "compiled_law"]
 
 WHAT = ("q", "v", "e1", "l_hat", "tau", "state after the plant step")
 
@@ -81,7 +81,7 @@ def _offset(view: np.ndarray, base: np.ndarray) -> int:
     return (view.__array_interface__["data"][0] - base.__array_interface__["data"][0]) // 8
 
 
-def _compiled_law(controller: Controller) -> tuple[np.ndarray, list[int]] | None:
+def compiled_law(controller: Controller) -> tuple[np.ndarray, list[int]] | None:
     """(fw, [law, after, u offset, diag offset, Ĵ slot]) of a compiled stepper, else None."""
     stepper = getattr(controller, "stepper", None)
     if "step" in vars(controller):  # a hook on the instance must see every call
@@ -138,7 +138,7 @@ class Lockstep:
 
     # -- set-up ---------------------------------------------------------------------------
     def _laws(self) -> None:
-        compiled = [_compiled_law(lane.controller) for lane in self.lanes]
+        compiled = [compiled_law(lane.controller) for lane in self.lanes]
         self.compiled_laws = (
             all(c is not None for c in compiled) and self.world.nominal.is_euclidean
         )
