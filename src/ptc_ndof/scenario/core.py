@@ -8,6 +8,7 @@ sweeps can ship them to worker processes.
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 import math
 from collections.abc import Mapping, Sequence
@@ -35,6 +36,23 @@ from ptc_ndof.simulation.result import Result
 from ptc_ndof.simulation.world import World
 from ptc_ndof.support import validation
 from ptc_ndof.support.version import __version__
+
+_DESIGNED: dict[tuple[Any, ...], dict[str, Any]] = {}
+"""Designed default gains by (robot name, locks, controller, mass scale, plant, reference, dt)."""
+
+
+def registry_name(spec: str) -> bool:
+    """A spec that names a shipped, example-robot-data or generated robot (not a file)."""
+    from ptc_ndof.model.registry import SHIPPED
+
+    text = spec.strip()
+    return (
+        text in SHIPPED
+        or text.startswith("chain:")
+        or not (
+            text.endswith((".urdf", ".xml")) or "/" in text or "\\" in text or Path(text).exists()
+        )
+    )
 
 
 @dataclass(frozen=True)
@@ -185,8 +203,22 @@ class Scenario:
 
     def default_parameters(self, world: World) -> dict[str, Any]:
         """The gains the scenario uses where the user sets none:
-        :func:`~ptc_ndof.design.gains.default_gains` on ``world``'s robot and plant."""
-        return default_gains(
+        :func:`~ptc_ndof.design.gains.default_gains` on ``world``'s robot and plant.
+
+        A robot given by registry name, a named reference and the same plant give the same
+        design: it is computed once per process and copied (the sampled bound costs about
+        50 ms on the Panda)."""
+        key = None
+        if isinstance(self.robot, str) and isinstance(self.reference, str):
+            key = (
+                self.robot, self.lock, self.controller, self.nominal_mass_scale,
+                repr(world.plant_params), self.reference, self.dt,
+            )  # fmt: skip
+            if world.true is not world.robot or not registry_name(self.robot):
+                key = None
+        if key is not None and key in _DESIGNED:
+            return copy.deepcopy(_DESIGNED[key])
+        gains = default_gains(
             world.robot,
             self.controller,
             nominal_mass_scale=self.nominal_mass_scale,
@@ -194,6 +226,11 @@ class Scenario:
             reference=self.reference,
             dt=self.dt,
         )
+        if key is not None:
+            if len(_DESIGNED) >= 256:
+                _DESIGNED.clear()
+            _DESIGNED[key] = copy.deepcopy(gains)
+        return gains
 
     def controller_parameters(
         self, world: World, *, defaults: Mapping[str, Any] | None = None
