@@ -46,10 +46,11 @@ def _check(scenario: Scenario, variants: list[dict], *, keep: str = "metrics") -
         result = _single(scenario, variant).run()
         _assert_same_summary(ptc_ndof.metrics.summary(result), batch.summaries[i])
         if keep == "all":
-            kept = batch.result(i)
-            np.testing.assert_array_equal(kept.q, result.q)
-            np.testing.assert_array_equal(kept.tau, result.tau)
-            np.testing.assert_array_equal(kept.e1, result.e1)
+            kept = batch.result(i)  # abaInParallel's WORLD-frame ABA: equal to round-off
+            for field in ("q", "tau", "e1"):
+                a, b = getattr(kept, field), getattr(result, field)
+                scale = np.maximum(1.0, np.max(np.abs(b), axis=0))
+                assert np.max(np.abs(a - b) / scale) < 1e-9, field
             assert kept.meta["params"] == result.meta["params"]
 
 

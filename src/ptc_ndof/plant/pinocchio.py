@@ -18,10 +18,11 @@ from ptc_ndof.support.limits import require_memory
 from ptc_ndof.support.types import Gain
 from ptc_ndof.support.validation import per_joint
 
-ABA_CONVENTION = pin.Convention.WORLD
-"""The ABA of the true plant: Pinocchio's WORLD-frame variant, the one ``pin.abaInParallel``
-runs, so a batched run (:mod:`ptc_ndof.simulation.batch`) is bit for bit the single run (and
-it is the faster of the two on these arms)."""
+ABA_CONVENTION = pin.Convention.LOCAL
+"""The ABA of a single run: Pinocchio's default (LOCAL frames). ``pin.abaInParallel``, which
+the batched loop (:mod:`ptc_ndof.simulation.batch`) calls, runs the WORLD-frame variant: the
+two agree to about 1e-14 of the acceleration, so a batched variant matches its single run to
+round-off (``tests/test_batch.py``: summaries to 1e-9), not bit for bit."""
 
 
 class Plant:

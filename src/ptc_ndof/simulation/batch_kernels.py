@@ -12,8 +12,10 @@ calls::
                    (plant_forces: τ_applied + d(t, v))
     abaInParallel  a = ABA_true(q, v, τ_applied + d) for the whole batch
 
-The per-variant arithmetic is the single-run kernels' own (the same functions are called), so
-a batched variant is bit for bit the single run of :func:`ptc_ndof.simulation.loop.simulate`.
+The per-variant arithmetic is the single-run kernels' own (the same functions are called);
+the one difference from :func:`ptc_ndof.simulation.loop.simulate` is ``pin.abaInParallel``'s
+WORLD-frame ABA against the single plant's LOCAL one, which agree to about 1e-14, so a batched
+variant matches its single run to round-off.
 
 Metrics accumulate as the run goes (no B × steps × n log): :func:`observe` updates, per
 variant, the sums, maxima, counts and the few low-frequency DFT bins that
