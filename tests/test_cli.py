@@ -4,6 +4,7 @@ bad input of helpers.CASES, argparse errors, file-system errors, divergence, war
 from __future__ import annotations
 
 import json
+import re
 import subprocess
 import sys
 import tempfile
@@ -22,8 +23,21 @@ from ptc_ndof.errors import ParameterError, SimulationDiverged
 def test_run_json_prints_the_documented_keys(capsys):
     assert main(["run", "--duration", "2", "--json", "--quiet"]) == 0
     out = json.loads(capsys.readouterr().out)
-    assert set(out) == set(JSON_KEYS)
+    assert set(out) == {*JSON_KEYS, "status", "units", "nan_reasons"}
     assert 0 < out["ss_rms"] < 0.5 and out["peak_torque"] > 1.0
+    assert out["ss_start"] == pytest.approx(1.0, abs=1e-3)  # a 2 s run: its second half
+    assert set(out["units"]) == set(JSON_KEYS)
+    assert out["e_at_Tc"] is None and "before Tc = 4.5 s" in out["nan_reasons"]["e_at_Tc"]
+
+
+def test_run_table_rows_are_the_json_keys_each_with_a_unit_and_nan_explained(capsys):
+    assert main(["run", "--duration", "2", "--quiet"]) == 0
+    text = capsys.readouterr().out
+    assert "steady state: t ≥ 1 s" in text
+    rows = [line for line in text.splitlines() if line.split(" [", 1)[0] in JSON_KEYS]
+    assert [row.split(" [", 1)[0] for row in rows] == list(JSON_KEYS)
+    assert all(re.match(r"^\w+ \[[^\]]+\] ", row) for row in rows)  # a unit on every row
+    assert "e_at_Tc = nan: the run ended (t = 2 s) before Tc = 4.5 s" in text
 
 
 def test_run_writes_the_npz(tmp_path, capsys):

@@ -56,7 +56,8 @@ def test_tracking_and_error_figures_use_urdf_joint_names(two_link_runs):
     steady = fig.get_axes()[2]
     assert steady.get_ylabel() == "e1, joint2 [rad]"  # the zoomed panel has its y label
     legend = [t.get_text() for t in fig.get_axes()[0].get_legend().get_texts()]
-    assert legend == ["reference", "PTC-RLC", "Baseline"]  # registry names shown as labels
+    # registry names shown as labels; the Tc line of the error panel joins the one legend
+    assert legend == ["reference", "PTC-RLC", "Baseline", "Tc = 0.5 s"]
     err = plots.plot_joint_error(two_link_runs, joint=0)
     assert err.get_axes()[0].get_ylabel() == "e1, joint1 [rad]"
     quick = plots.plot_result(two_link_runs["ptc-rlc"])

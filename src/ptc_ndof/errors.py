@@ -26,6 +26,13 @@ class UnknownNameError(PtcError, ValueError):
     """A registry name (controller, reference, robot) is unknown; the message lists the known."""
 
 
+class UnknownJointError(UnknownNameError, KeyError):
+    """A joint name is not one of the result's (``result["elbow"]``); the message lists them."""
+
+    def __str__(self) -> str:  # KeyError would quote the message
+        return str(self.args[0]) if self.args else ""
+
+
 class RobotLoadError(PtcError):
     """A robot could not be loaded (missing file, unknown example-robot-data name, bad lock)."""
 

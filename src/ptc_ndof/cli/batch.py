@@ -25,7 +25,7 @@ from ptc_ndof.studies.sweep.journal import check_table_path, read_csv_rows
 from ptc_ndof.support.atomic import check_writable
 from ptc_ndof.support.progress import run_counter
 
-SWEEP_COLUMNS = ("status", "e_at_Tc", "ss_rms", "torque_tv", "wall_time")
+SWEEP_COLUMNS = ("status", "ss_start", "e_at_Tc", "ss_rms", "torque_tv", "wall_time")
 
 
 def _parallel_args(p: argparse.ArgumentParser, seeds: int) -> None:

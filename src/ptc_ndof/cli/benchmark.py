@@ -16,7 +16,8 @@ from ptc_ndof.studies.benchmark import AXES, METRIC_COLUMNS, benchmark, benchmar
 from ptc_ndof.support.atomic import check_writable
 from ptc_ndof.support.progress import run_counter
 
-_UNITS = {**UNITS, "e_max_after_Tc": "rad", "step_over_rnea": "RNEA"}
+_UNITS = {**UNITS, "step_over_rnea": "RNEA"}
+_COLUMNS = ("ss_start", *METRIC_COLUMNS)  # the steady-state window first
 
 
 def _default(name: str) -> str:
@@ -125,9 +126,9 @@ def _cells(table: Any) -> tuple[list[str], list[list[str]]]:
         for a in AXES
         if a in ("robot", "controller") or len({str(r.get(a)) for r in table.rows}) > 1
     ]
-    head = [*axes, "status", *(f"{m} [{_UNITS.get(m, '-')}]" for m in METRIC_COLUMNS)]
+    head = [*axes, "status", *(f"{m} [{_UNITS.get(m, '-')}]" for m in _COLUMNS)]
     cells = [
-        [str(row.get(a)) for a in axes] + [_status(row)] + [fmt(row.get(m)) for m in METRIC_COLUMNS]
+        [str(row.get(a)) for a in axes] + [_status(row)] + [fmt(row.get(m)) for m in _COLUMNS]
         for row in table.rows
     ]
     return head, cells

@@ -26,33 +26,13 @@ from ptc_ndof.errors import (
 )
 from ptc_ndof.scenario import Scenario
 from ptc_ndof.simulation.loop import DivergenceGuard
+from ptc_ndof.simulation.metrics import METRICS
+from ptc_ndof.simulation.metrics import UNITS as METRIC_UNITS
 from ptc_ndof.simulation.references import REFERENCES
 
-JSON_KEYS = (
-    "ss_rms",
-    "ss_max",
-    "e_at_Tc",
-    "settle_time",
-    "overshoot",
-    "torque_tv",
-    "chatter_index",
-    "peak_torque",
-    "us_per_step",
-)
-UNITS = {
-    "ss_rms": "rad",
-    "ss_max": "rad",
-    "e_at_Tc": "rad",
-    "settle_time": "s",
-    "overshoot": "rad",
-    "torque_tv": "N·m/s",
-    "chatter_index": "-",
-    "peak_torque": "N·m",
-    "us_per_step": "µs",
-    "saturation": "-",
-    "limit_violations": "samples",
-    "feasible": "-",
-}
+JSON_KEYS = tuple(METRICS)
+"""The metrics of ``run --json`` and ``compare --json``: every row of the table."""
+UNITS = METRIC_UNITS
 
 
 class HelpFormatter(argparse.ArgumentDefaultsHelpFormatter):
@@ -383,16 +363,20 @@ def fmt(value: Any) -> str:
     return str(value)
 
 
-def table(rows: dict[str, dict[str, Any]]) -> str:
-    """Metric rows × one column per run."""
+def table(rows: dict[str, dict[str, Any]], notes: dict[str, dict[str, str]] | None = None) -> str:
+    """Metric rows × one column per run, each row with its unit ("-": a ratio or a flag);
+    ``notes`` ({run: {metric: why it is nan}}) are printed below, one line each."""
     names = list(rows)
     keys = list(next(iter(rows.values())))
-    width = max(len(k) + len(UNITS.get(k, "")) + 3 for k in keys)
+    width = max(len(k) + len(UNITS.get(k, "-")) + 3 for k in keys)
     head = "metric".ljust(width) + "".join(n.rjust(14) for n in names)
     lines = [head, "-" * len(head)]
     for key in keys:
-        label = (key if key == "status" else f"{key} [{UNITS.get(key, '')}]").ljust(width)
+        label = (key if key == "status" else f"{key} [{UNITS.get(key, '-')}]").ljust(width)
         lines.append(label + "".join(fmt(rows[n][key]).rjust(14) for n in names))
+    for name, why in (notes or {}).items():
+        who = f" ({name})" if len(names) > 1 else ""
+        lines += [f"{key} = nan{who}: {text}" for key, text in why.items()]
     return "\n".join(lines)
 
 

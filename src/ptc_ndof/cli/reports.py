@@ -9,7 +9,7 @@ from typing import Any
 
 from ptc_ndof.cli.common import UNITS, default_of, fmt
 
-FIGURE_KEYS = ("ss_rms", "e_at_Tc", "overshoot", "torque_tv", "peak_torque")
+FIGURE_KEYS = ("ss_start", "ss_rms", "e_at_Tc", "overshoot", "torque_tv", "peak_torque")
 
 
 def add_figures(sub: Any) -> None:
@@ -61,7 +61,7 @@ def cmd_figures(args: argparse.Namespace) -> int:
     width = max((len(k) for k in report.results), default=3) + 2
     head = (
         "run".ljust(width)
-        + "".join(f"{k} [{UNITS.get(k, '')}]".rjust(22) for k in FIGURE_KEYS)
+        + "".join(f"{k} [{UNITS.get(k, '-')}]".rjust(22) for k in FIGURE_KEYS)
         + "  status"
     )
     print(head)

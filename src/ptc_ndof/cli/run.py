@@ -12,6 +12,8 @@ from typing import Any
 
 from ptc_ndof.cli.common import (
     JSON_KEYS,
+    UNITS,
+    fmt,
     json_number,
     params,
     partial_path,
@@ -69,8 +71,12 @@ def cmd_run(args: argparse.Namespace) -> int:
         from ptc_ndof.design.certify import certify
 
         certificate = certify(result)
+    notes = metrics.nan_reasons(result, summary)
     if args.json:
-        out = {k: json_number(summary[k]) for k in JSON_KEYS}
+        out: dict[str, Any] = {k: json_number(summary[k]) for k in JSON_KEYS}
+        out["status"] = result.meta.get("status", "complete")
+        out["units"] = {k: UNITS[k] for k in JSON_KEYS}
+        out["nan_reasons"] = notes
         if certificate is not None:
             out["certificate"] = certificate.to_dict()
         print(json.dumps(out))
@@ -79,7 +85,8 @@ def cmd_run(args: argparse.Namespace) -> int:
             f"{scn.robot} · {scn.reference} · {scn.duration:g} s · "
             f"Tc = {scn.Tc:g} s · status {result.meta['status']}"
         )
-        print(table({scn.controller: summary}))
+        print(f"steady state: t ≥ {fmt(summary['ss_start'])} s (ss_rms, ss_max, chatter_index)")
+        print(table({scn.controller: summary}, {scn.controller: notes}))
         if certificate is not None:
             print()
             print(certificate)
@@ -225,6 +232,15 @@ def _rows(
     return rows
 
 
+def _nan_reasons(result: Any, row: dict[str, Any]) -> dict[str, str]:
+    """Why the metrics of a row are nan (a diverged run without a partial result: that)."""
+    from ptc_ndof.simulation import metrics
+
+    if result is None:
+        return {"all": "the run diverged before its first logged step"}
+    return metrics.nan_reasons(result, {k: row[k] for k in JSON_KEYS})
+
+
 def cmd_compare(args: argparse.Namespace) -> int:
     """Exit 0, or 2 when a controller diverged (after printing every row)."""
     names = split_names(args.controllers)
@@ -237,6 +253,7 @@ def cmd_compare(args: argparse.Namespace) -> int:
         check_writable(args.figures, "--figures folder", folder=True)
     results, diverged = _run_all(args, names)
     rows = _rows(names, results, diverged)
+    notes = {n: _nan_reasons(results.get(n), r) for n, r in rows.items()}
     if args.json:
         print(
             json.dumps(
@@ -246,6 +263,8 @@ def cmd_compare(args: argparse.Namespace) -> int:
                         if n in results
                         else "diverged",
                         **{k: json_number(r[k]) for k in JSON_KEYS},
+                        "units": {k: UNITS[k] for k in JSON_KEYS},
+                        "nan_reasons": notes[n],
                     }
                     for n, r in rows.items()
                 }
@@ -254,7 +273,7 @@ def cmd_compare(args: argparse.Namespace) -> int:
     elif rows:
         first = scenario(args, controller=names[0])
         print(f"{first.robot} · {first.reference} · {first.duration:g} s · Tc = {first.Tc:g} s")
-        print(table(rows))
+        print(table(rows, notes))
     if not args.no_figures and results:
         written = compare_figures(results, Path(args.figures))
         if not args.json:

@@ -339,6 +339,37 @@ class Robot:
             return pin.integrate(self.model, q0, angles)
         return np.stack([pin.integrate(self.model, q0, a) for a in angles])
 
+    def q_to_angles(self, q: np.ndarray, near: np.ndarray | None = None) -> np.ndarray:
+        """Configurations (nq,) or (T, nq) → joint angles (nv,) or (T, nv): the inverse of
+        :meth:`angles_to_q`.
+
+        A continuous joint's angle is atan2(sin θ, cos θ), taken within π of ``near`` (same
+        shape as the result, e.g. the reference) so that a joint that has turned several
+        times keeps its turns; without ``near`` a trajectory is unwrapped along time.
+        """
+        q = np.asarray(q, dtype=float)
+        model = self.model
+        if self.is_euclidean:
+            return q - pin.neutral(model)
+        out = np.empty((*q.shape[:-1], model.nv))
+        for j in range(1, model.njoints):
+            iq, iv, nq, nv = model.idx_qs[j], model.idx_vs[j], model.nqs[j], model.nvs[j]
+            if nq == nv:
+                out[..., iv : iv + nv] = q[..., iq : iq + nq] - pin.neutral(model)[iq : iq + nq]
+            elif (nq, nv) == (2, 1):  # continuous: (cos θ, sin θ)
+                theta = np.arctan2(q[..., iq + 1], q[..., iq])
+                if near is not None:
+                    ref = np.asarray(near, dtype=float)[..., iv]
+                    theta = ref + (theta - ref + np.pi) % (2.0 * np.pi) - np.pi
+                elif theta.ndim == 1:
+                    theta = np.unwrap(theta)
+                out[..., iv] = theta
+            else:  # pragma: no cover - fixed-base arms have no spherical joints
+                rows = np.atleast_2d(q)
+                diff = np.stack([pin.difference(model, pin.neutral(model), r) for r in rows])
+                out[..., iv : iv + nv] = diff[:, iv : iv + nv].reshape(out[..., iv : iv + nv].shape)
+        return out
+
     def mass_matrix(self, q: np.ndarray | None = None) -> np.ndarray:
         """Joint-space inertia M(q) (nv, nv) from CRBA, symmetrised (default q = q_home)."""
         data = self.model.createData()

@@ -20,6 +20,7 @@ import numpy as np
 
 from ptc_ndof.controllers.base import DIAGNOSTICS, Controller
 from ptc_ndof.errors import ParameterError, ResourceLimitError, SimulationDiverged
+from ptc_ndof.model.robot import Robot
 from ptc_ndof.plant import Plant
 from ptc_ndof.simulation.references import Reference
 from ptc_ndof.simulation.result import Result
@@ -75,13 +76,14 @@ _CHUNK = 16_384  # steps whose reference is sampled (and logged at full rate) at
 def log_bytes(steps: int, n: int, nq: int, log_every: int = 1) -> int:
     """Bytes :func:`simulate` allocates for its logs (and the Result's copies).
 
-    Per logged row: q (nq), v, tau, q_ref, v_ref (n each), the 4 diagnostics (twice: the
-    block and the Result's contiguous copies), t, J_hat and step_time; plus one chunk of
-    at most 16 384 full-rate rows (reference and logs, ~ 3 nq + 12 n values a row).
+    Per logged row: q (nq, and its joint angles n), v, tau, tau_applied, q_ref, v_ref (n
+    each), the 4 diagnostics (twice: the block and the Result's contiguous copies), t, J_hat
+    and step_time; plus one chunk of at most 16 384 full-rate rows (reference and logs,
+    ~ 3 nq + 13 n values a row).
     """
     rows = -(-int(steps) // int(log_every))
-    per_row = nq + 4 * n + 8 * n + 3
-    chunk = min(int(steps), _CHUNK) * (3 * nq + 12 * n + 3)
+    per_row = nq + 6 * n + 8 * n + 3
+    chunk = min(int(steps), _CHUNK) * (3 * nq + 13 * n + 3)
     return 8 * (rows * per_row + chunk)
 
 
@@ -152,6 +154,7 @@ class _Logs:
         self.every, self.kept = every, 0
         rows = -(-steps // every)
         self.q, self.v, self.tau = np.zeros((rows, nq)), np.zeros((rows, n)), np.zeros((rows, n))
+        self.tau_applied, self.c_tau_applied = np.zeros((rows, n)), np.zeros((chunk, n))
         self.diag = np.zeros((rows, len(DIAGNOSTICS), n))
         self.q_ref, self.v_ref = np.zeros((rows, n)), np.zeros((rows, n))
         self.t, self.J_hat, self.step_time = np.zeros(rows), np.zeros(rows), np.zeros(rows)
@@ -178,6 +181,7 @@ class _Logs:
             (self.q, self.c_q),
             (self.v, self.c_v),
             (self.tau, self.c_tau),
+            (self.tau_applied, self.c_tau_applied),
             (self.diag, self.c_diag),
             (self.J_hat, self.c_J_hat),
             (self.step_time, self.c_step_time),
@@ -188,8 +192,11 @@ class _Logs:
             dst[out] = src[pick]
         self.kept += count
 
-    def result(self, meta: dict[str, Any] | None, status: str, done: int) -> Result:
-        """The Result of the kept rows (``done`` steps were simulated)."""
+    def result(
+        self, meta: dict[str, Any] | None, status: str, done: int, robot: Robot | None
+    ) -> Result:
+        """The Result of the kept rows (``done`` steps were simulated); ``robot`` converts
+        the logged configurations to joint angles."""
         meta = dict(meta or {})
         meta["status"] = status
         meta["steps"] = int(done)
@@ -199,16 +206,18 @@ class _Logs:
         diag = {
             name: np.ascontiguousarray(self.diag[:k, row]) for row, name in enumerate(DIAGNOSTICS)
         }
-        return Result(
+        return Result.from_logs(
             t=self.t[:k],
-            q=self.q[:k],
+            q_config=self.q[:k],
             v=self.v[:k],
             tau=self.tau[:k],
+            tau_applied=self.tau_applied[:k],
             q_ref=self.q_ref[:k],
             v_ref=self.v_ref[:k],
             J_hat=self.J_hat[:k],
             step_time=self.step_time[:k],
             meta=meta,
+            robot=robot,
             **diag,
         )
 
@@ -257,6 +266,7 @@ def simulate(
     every = guard.check_every
     chunk = min(steps, -(-_CHUNK // every) * every)  # a multiple of check_every
     logs = _Logs(steps, chunk, log_every, n, nq)
+    robot = getattr(plant, "robot", None)
     controller.reset()
     plant.reset(q0, v0)
     packed = _packs_diagnostics(controller)
@@ -267,6 +277,7 @@ def simulate(
     control = _law(controller)
     measured, advance = plant.measured, plant.step
     log_q, log_v, log_tau, log_diag = logs.c_q, logs.c_v, logs.c_tau, logs.c_diag
+    log_applied = logs.c_tau_applied
     J_hat, step_time = logs.c_J_hat, logs.c_step_time
     k = c0 = 0
     t: np.ndarray = np.zeros((0, n))
@@ -295,6 +306,7 @@ def simulate(
                     _log_attributes(controller, log_diag[k])
                 J_hat[k] = controller.J_hat
                 advance(tau, tk)
+                log_applied[k] = plant.tau_applied
                 if k + 1 - checked >= every or k == last:
                     _check_block(checked, k + 1, log_q, logs.block, guard, plant)
                     if bar is not None:
@@ -306,7 +318,7 @@ def simulate(
         logs.keep(c0, k, t, q_ref, v_ref)
     except _Diverged as div:
         logs.keep(c0, div.k, t, q_ref, v_ref)
-        partial = logs.result(meta, "diverged", c0 + div.k)
+        partial = logs.result(meta, "diverged", c0 + div.k, robot)
         prev = div.k - 1 if div.k > 0 or c0 > 0 else 0  # -1: the last row of the last chunk
         raise SimulationDiverged(
             f"simulation diverged at t = {t[div.k]:.4f} s: {div.what} of joint {div.joint} "
@@ -321,7 +333,7 @@ def simulate(
     finally:
         if bar is not None:
             bar.close()
-    return logs.result(meta, status, done)
+    return logs.result(meta, status, done, robot)
 
 
 def _law(controller: Controller) -> Any:

@@ -1,7 +1,17 @@
 """Metrics: plain functions of a :class:`~ptc_ndof.simulation.result.Result` (SI units: rad,
-s, N·m).
+s, N·m; :data:`UNITS` gives each one's).
 
-``summary(result)`` gathers the scalar ones under the keys the CLI's ``--json`` prints.
+``summary(result)`` gathers the scalar ones under the keys the CLI's table and ``--json``
+print, and :func:`nan_reasons` says why a metric of it is nan.
+
+The steady-state window: ``ss_rms``, ``ss_max`` and ``chatter_index`` average over
+t ≥ ``ss_start`` = :data:`SS_START` (10 s), or over the second half of a run that ends before
+10 s (``ss_start`` is then half its length); ``summary`` reports the ``ss_start`` it used.
+
+Torques: ``peak_torque``, ``torque_tv``, ``chatter_index`` and ``saturation`` are of the
+torque the controller commanded (``result.tau``: what the law asks for); ``peak_torque_applied``
+is of the torque the joints received (``result.tau_applied``: after the actuator delay and the
+saturation at the effort limits).
 """
 
 from __future__ import annotations
@@ -24,22 +34,32 @@ steady-state peak (2.3e-2 rad, from the Coulomb flips) would report the time of 
 flip instead, 48.5 s of 50 for 2e-2."""
 
 
+def ss_start(result: Result, t_start: float = SS_START) -> float:
+    """Start of the steady-state window the ``ss_*`` metrics use, s: ``t_start``, or half the
+    run's length when the run ends before ``t_start`` (nan for an empty run)."""
+    if result.t.size == 0:
+        return math.nan
+    if float(result.t[-1]) >= t_start:
+        return float(t_start)
+    return 0.5 * float(result.t[-1])
+
+
 def _window(result: Result, t_start: float) -> np.ndarray:
-    mask = result.t >= t_start
-    if not mask.any():  # short run: use its second half
-        mask = result.t >= 0.5 * result.t[-1]
-    return mask
+    return np.asarray(result.t >= ss_start(result, t_start))
 
 
 def ss_rms(result: Result, t_start: float = SS_START) -> float:
-    """Steady-state RMS of ‖e1‖ over t ≥ t_start, rad."""
+    """Steady-state RMS of ‖e1‖ over t ≥ :func:`ss_start` (t_start, or the second half of a
+    shorter run), rad."""
     e = result.error_norm[_window(result, t_start)]
-    return float(np.sqrt(np.mean(e * e)))
+    return float(np.sqrt(np.mean(e * e))) if e.size else math.nan
 
 
 def ss_max(result: Result, t_start: float = SS_START) -> float:
-    """Steady-state max of ‖e1‖ over t ≥ t_start, rad."""
-    return float(np.max(result.error_norm[_window(result, t_start)]))
+    """Steady-state max of ‖e1‖ over t ≥ :func:`ss_start` (t_start, or the second half of a
+    shorter run), rad."""
+    e = result.error_norm[_window(result, t_start)]
+    return float(np.max(e)) if e.size else math.nan
 
 
 def e_max_after_Tc(result: Result) -> float:
@@ -114,7 +134,8 @@ def overshoot(result: Result, t_end: float | None = None) -> float:
 
 
 def torque_tv(result: Result, per_joint: bool = False) -> float | np.ndarray:
-    """Torque total variation per second, Σ_k |τ_{k+1} − τ_k| / duration, N·m/s.
+    """Total variation per second of the commanded torque, Σ_k |τ_{k+1} − τ_k| / duration,
+    N·m/s.
 
     The maximum over joints (or the (n,) array with ``per_joint``).
     """
@@ -127,9 +148,11 @@ def torque_tv(result: Result, per_joint: bool = False) -> float | np.ndarray:
 def chatter_index(
     result: Result, cutoff: float = CHATTER_CUTOFF, t_start: float = SS_START
 ) -> float:
-    """Share of torque power above ``cutoff`` Hz in the steady-state window (0 smooth … 1).
+    """Share of commanded-torque power above ``cutoff`` Hz over t ≥ :func:`ss_start`
+    (0 smooth … 1).
 
-    Power spectrum of each joint's torque minus its mean, summed over joints.
+    Power spectrum of each joint's torque minus its mean, summed over joints; nan when the
+    window holds fewer than 4 samples.
     """
     tau = result.tau[_window(result, t_start)]
     if tau.shape[0] < 4:
@@ -142,8 +165,13 @@ def chatter_index(
 
 
 def peak_torque(result: Result) -> float:
-    """max |τ| over time and joints, N·m."""
+    """max |τ| of the commanded torque over time and joints, N·m."""
     return float(np.max(np.abs(result.tau))) if result.tau.size else 0.0
+
+
+def peak_torque_applied(result: Result) -> float:
+    """max |τ_applied| of the torque the joints received (after delay and saturation), N·m."""
+    return float(np.max(np.abs(result.tau_applied))) if result.tau_applied.size else 0.0
 
 
 def us_per_step(result: Result) -> float:
@@ -153,7 +181,8 @@ def us_per_step(result: Result) -> float:
 
 
 def saturation_fraction(result: Result) -> float:
-    """Fraction of (step, joint) samples whose command exceeds the effort limit."""
+    """Fraction of (step, joint) samples whose commanded torque exceeds the effort limit
+    (whether or not the plant clips it: ``PlantParams.saturate`` / ``torque_limit``)."""
     limits = result.meta.get("effort_limit")
     if not limits:
         return 0.0
@@ -164,11 +193,11 @@ def saturation_fraction(result: Result) -> float:
 def limit_violations(result: Result) -> int:
     """Number of (step, joint) samples outside the URDF position limits."""
     limits = result.meta.get("position_limits")
-    if not limits or result.q.shape[1] != result.n:
-        return 0
+    if not limits or result.q_config.shape[1] != result.n:
+        return 0  # limits in configuration space: not comparable on continuous joints
     lo = np.array([-np.inf if x is None else x for x in limits[0]], dtype=float)
     hi = np.array([np.inf if x is None else x for x in limits[1]], dtype=float)
-    return int(np.sum((result.q < lo) | (result.q > hi)))
+    return int(np.sum((result.q_config < lo) | (result.q_config > hi)))
 
 
 def feasible(result: Result) -> float:
@@ -181,6 +210,7 @@ def feasible(result: Result) -> float:
 
 
 METRICS: dict[str, Callable[[Result], Any]] = {
+    "ss_start": ss_start,
     "ss_rms": ss_rms,
     "ss_max": ss_max,
     "e_max_after_Tc": e_max_after_Tc,
@@ -190,6 +220,7 @@ METRICS: dict[str, Callable[[Result], Any]] = {
     "torque_tv": torque_tv,
     "chatter_index": chatter_index,
     "peak_torque": peak_torque,
+    "peak_torque_applied": peak_torque_applied,
     "us_per_step": us_per_step,
     "saturation": saturation_fraction,
     "limit_violations": limit_violations,
@@ -197,8 +228,33 @@ METRICS: dict[str, Callable[[Result], Any]] = {
 }
 
 
+UNITS: dict[str, str] = {
+    "ss_start": "s",
+    "ss_rms": "rad",
+    "ss_max": "rad",
+    "e_max_after_Tc": "rad",
+    "e_at_Tc": "rad",
+    "settle_time": "s",
+    "overshoot": "rad",
+    "torque_tv": "N·m/s",
+    "chatter_index": "-",
+    "peak_torque": "N·m",
+    "peak_torque_applied": "N·m",
+    "us_per_step": "µs",
+    "saturation": "-",
+    "limit_violations": "samples",
+    "feasible": "-",
+}
+"""The unit of every key of :func:`summary` ("-": a ratio or a flag)."""
+
+
 def summary(result: Result, *, settle_band: float = SETTLE_BAND) -> dict[str, Any]:
-    """Every scalar metric by name (the keys of ``ptc-ndof run --json``).
+    """Every scalar metric by name (the rows of ``ptc-ndof run`` and the keys of its
+    ``--json``), units in :data:`UNITS`.
+
+    ``ss_start`` is the start of the steady-state window of ``ss_rms``, ``ss_max`` and
+    ``chatter_index`` (10 s, or half a shorter run); :func:`nan_reasons` explains the
+    nan values.
 
     Args:
         result: The run.
@@ -207,3 +263,26 @@ def summary(result: Result, *, settle_band: float = SETTLE_BAND) -> dict[str, An
     out = {name: fn(result) for name, fn in METRICS.items() if name != "settle_time"}
     out["settle_time"] = settle_time(result, settle_band)
     return {name: out[name] for name in METRICS}
+
+
+def nan_reasons(
+    result: Result, values: dict[str, Any], *, settle_band: float = SETTLE_BAND
+) -> dict[str, str]:
+    """{metric: why it is nan} for the nan values of ``values`` (a :func:`summary`)."""
+    t_end = float(result.t[-1]) if result.t.size else 0.0
+    tc = float(result.meta.get("Tc", 4.5))
+    why = {
+        "settle_time": f"‖e1‖ is still ≥ {settle_band:g} rad at the end of the run "
+        f"(t = {t_end:.3g} s); a wider band (settle_band) or a longer run would settle",
+        "e_at_Tc": f"the run ended (t = {t_end:.3g} s) before Tc = {tc:g} s",
+        "e_max_after_Tc": f"the run ended (t = {t_end:.3g} s) before Tc = {tc:g} s",
+        "chatter_index": "fewer than 4 samples in the steady-state window",
+        "us_per_step": "no step was timed",
+        "feasible": "no pre-run feasibility check is recorded (a Result made outside "
+        "Scenario.run, or a reference that could not be sampled before the run)",
+    }
+    out = {}
+    for name, value in values.items():
+        if isinstance(value, float) and math.isnan(value):
+            out[name] = why.get(name, "the run has no samples to compute it from")
+    return out

@@ -20,9 +20,9 @@ import numpy as np
 from ptc_ndof.errors import ResultFileError
 from ptc_ndof.support.limits import MEMORY_ENV, format_bytes, max_memory
 
-__all__ = ["check_archive", "check_contents"]
+__all__ = ["check_archive", "check_contents", "upgrade"]
 
-_PER_JOINT = ("v", "tau", "q_ref", "v_ref", "e1", "s", "l_hat", "bellman")
+_PER_JOINT = ("q", "v", "tau", "tau_applied", "q_ref", "v_ref", "e1", "s", "l_hat", "bellman")
 _PER_STEP = ("t", "J_hat", "step_time")
 
 
@@ -74,8 +74,14 @@ def _fail(path: Path, what: str) -> ResultFileError:
     return ResultFileError(f"{str(path)!r} is not a valid ptc_ndof result: {what}")
 
 
-def check_contents(path: Path, arrays: dict[str, np.ndarray], meta: Any) -> None:
+def check_contents(
+    path: Path, arrays: dict[str, np.ndarray], meta: Any, *, configuration_q: bool = False
+) -> None:
     """Check dtypes, shapes (T rows everywhere, n joints) and that ``meta`` is a dict.
+
+    ``configuration_q``: the file is of format 1, whose ``q`` is the (T, nq) configuration
+    (and which has no ``tau_applied``); else ``q`` is (T, n) and ``q_config``, if stored,
+    (T, nq ≥ n).
 
     Raises:
         ResultFileError: naming the first inconsistent array.
@@ -93,10 +99,13 @@ def check_contents(path: Path, arrays: dict[str, np.ndarray], meta: Any) -> None
     if tau.ndim != 2 or tau.shape[0] != steps:
         raise _fail(path, f"'tau' has shape {tau.shape}, expected ({steps}, n) like 't'")
     n = tau.shape[1]
-    q = arrays["q"]
-    if q.ndim != 2 or q.shape[0] != steps or q.shape[1] < n:
-        raise _fail(path, f"'q' has shape {q.shape}, expected ({steps}, nq ≥ {n})")
+    config = "q" if configuration_q else "q_config"
+    q = arrays.get(config)
+    if q is not None and (q.ndim != 2 or q.shape[0] != steps or q.shape[1] < n):
+        raise _fail(path, f"{config!r} has shape {q.shape}, expected ({steps}, nq ≥ {n})")
     for name in _PER_JOINT:
+        if name in ("q", "tau_applied") and configuration_q:
+            continue
         if arrays[name].shape != (steps, n):
             raise _fail(
                 path,
@@ -106,3 +115,18 @@ def check_contents(path: Path, arrays: dict[str, np.ndarray], meta: Any) -> None
     for name in _PER_STEP:
         if arrays[name].shape != (steps,):
             raise _fail(path, f"{name!r} has shape {arrays[name].shape}, expected ({steps},)")
+
+
+def upgrade(
+    arrays: dict[str, np.ndarray], meta: dict[str, Any]
+) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
+    """The arrays and metadata of a format-1 file in today's layout: its ``q`` (the
+    configuration) becomes ``q_config``, ``q`` the joint angle (itself where nq == n, else
+    q_ref ⊖ e1, the angle the controller measured), and ``tau_applied`` the commanded torque
+    (the file did not log it: ``meta["tau_applied_logged"] = False``)."""
+    out = dict(arrays)
+    config = out["q"]
+    out["q_config"] = config
+    out["q"] = config if config.shape == out["v"].shape else out["q_ref"] - out["e1"]
+    out["tau_applied"] = out["tau"]
+    return out, {**meta, "tau_applied_logged": False}

@@ -1,5 +1,5 @@
-"""A :class:`~ptc_ndof.simulation.result.Result` as a pandas DataFrame (long format) or an
-xarray Dataset, and its one-line summary (the ``repr``).
+"""A :class:`~ptc_ndof.simulation.result.Result` as a pandas DataFrame (long or wide format)
+or an xarray Dataset, and its one-line summary (the ``repr``).
 
 Both libraries are optional (``pip install "ptc-ndof[pandas]"`` / ``"ptc-ndof[xarray]"``) and
 imported only when a conversion is asked for.
@@ -7,8 +7,10 @@ imported only when a conversion is asked for.
 Long format: one row per (time, joint) with the URDF joint names, the per-joint arrays as
 columns and the per-step scalars (``J_hat``, ``step_time``) repeated on each joint's row, so
 ``df.pivot(index="t", columns="joint", values="e1")`` or a seaborn ``hue="joint"`` work
-directly. ``q`` is the measured joint angle in velocity coordinates (``q_ref ⊖ e1``), which
-equals the configuration for revolute and prismatic joints and is an angle for continuous ones.
+directly. Wide format (``wide=True``): one row per time (index ``t``), columns
+(quantity, joint), so ``df["e1"]`` is a frame of the joints' errors and ``df["q", "elbow"]``
+one series; ``J_hat`` and ``step_time`` are the columns (name, ""). ``q`` is the joint angle
+(the same coordinates as ``q_ref`` on every arm, continuous joints included).
 """
 
 from __future__ import annotations
@@ -22,11 +24,14 @@ import numpy as np
 from ptc_ndof.errors import MissingDependencyError
 
 if TYPE_CHECKING:
+    import pandas as pd
+    import xarray as xr
+
     from ptc_ndof.simulation.result import Result
 
 __all__ = ["JOINT_COLUMNS", "STEP_COLUMNS", "joint_names", "summary_line", "to_pandas", "to_xarray"]
 
-JOINT_COLUMNS = ("q", "v", "q_ref", "v_ref", "e1", "tau", "s", "l_hat", "bellman")
+JOINT_COLUMNS = ("q", "v", "q_ref", "v_ref", "e1", "tau", "tau_applied", "s", "l_hat", "bellman")
 """Per-joint quantities, one value per (time, joint)."""
 STEP_COLUMNS = ("J_hat", "step_time")
 """Per-step quantities, one value per time."""
@@ -38,6 +43,7 @@ UNITS = {
     "v_ref": "rad/s",
     "e1": "rad",
     "tau": "N·m",
+    "tau_applied": "N·m",
     "s": "rad/s",
     "l_hat": "rad/s²",
     "bellman": "-",
@@ -47,22 +53,20 @@ UNITS = {
 
 
 def joint_names(result: Result) -> list[str]:
-    """The URDF names of the run's joints (``meta["joint_names"]``), else joint_1 … joint_n."""
-    names = [str(x) for x in result.meta.get("joint_names") or []]
-    return names if len(names) == result.n else [f"joint_{j + 1}" for j in range(result.n)]
+    """The URDF names of the run's joints (:attr:`Result.joint_names`)."""
+    return result.joint_names
 
 
 def _per_joint(result: Result) -> dict[str, np.ndarray]:
-    """{column: (T, n) array} of the per-joint quantities (q as the angle q_ref ⊖ e1)."""
-    arrays = {name: np.asarray(getattr(result, name)) for name in JOINT_COLUMNS if name != "q"}
-    arrays["q"] = result.q_ref - result.e1
-    return {name: arrays[name] for name in JOINT_COLUMNS}
+    """{column: (T, n) array} of the per-joint quantities."""
+    return {name: np.asarray(getattr(result, name)) for name in JOINT_COLUMNS}
 
 
-def to_pandas(result: Result) -> Any:
+def to_pandas(result: Result, wide: bool = False) -> pd.DataFrame:
     """Long-format DataFrame: columns ``t``, ``joint`` (categorical, URDF names),
-    :data:`JOINT_COLUMNS`, :data:`STEP_COLUMNS`; T × n rows; ``df.attrs["meta"]`` holds the
-    run's metadata and ``df.attrs["units"]`` the unit of every column.
+    :data:`JOINT_COLUMNS`, :data:`STEP_COLUMNS`; T × n rows. ``wide=True``: T rows indexed
+    by ``t``, columns (quantity, joint). ``df.attrs["meta"]`` holds the run's metadata and
+    ``df.attrs["units"]`` the unit of every quantity.
 
     Raises:
         MissingDependencyError: pandas is not installed.
@@ -73,6 +77,8 @@ def to_pandas(result: Result) -> Any:
         raise MissingDependencyError(
             'Result.to_pandas needs pandas: pip install pandas (or "ptc-ndof[pandas]")'
         ) from exc
+    if wide:
+        return _wide(pd, result)
     T, n = result.t.size, result.n
     names = joint_names(result)
     data: dict[str, Any] = {
@@ -87,7 +93,25 @@ def to_pandas(result: Result) -> Any:
     return frame
 
 
-def to_xarray(result: Result) -> Any:
+def _wide(pd: Any, result: Result) -> pd.DataFrame:
+    """One row per t; columns (quantity, joint), then (J_hat, "") and (step_time, "")."""
+    names = joint_names(result)
+    blocks = [
+        pd.DataFrame(arr, columns=pd.MultiIndex.from_product([[name], names]))
+        for name, arr in _per_joint(result).items()
+    ]
+    blocks += [
+        pd.DataFrame({(name, ""): np.asarray(getattr(result, name))}) for name in STEP_COLUMNS
+    ]
+    frame = pd.concat(blocks, axis=1)
+    frame.columns.names = ["quantity", "joint"]
+    frame.index = pd.Index(result.t, name="t")
+    frame.attrs["meta"] = dict(result.meta)
+    frame.attrs["units"] = dict(UNITS)
+    return frame
+
+
+def to_xarray(result: Result) -> xr.Dataset:
     """Dataset with dimensions ``t`` (s) and ``joint`` (URDF names): the per-joint arrays on
     (t, joint), ``J_hat`` and ``step_time`` on (t,); every variable carries its ``units``
     attribute; the metadata is in ``attrs`` (scalars as they are, the whole as JSON under

@@ -8,8 +8,10 @@ called, so ``import ptc_ndof`` and ``import ptc_ndof.viz`` stay fast.
   (robot reloaded from ``result.meta`` unless given, reference drawn as a ghost).
 - ``save_html_model(model, visual_model, t, q, path)`` / ``show_model(...)``: the same for
   any Pinocchio model and trajectory arrays.
-- ``plot_result(result)`` and the paper's figures: ``plot_tracking``, ``plot_error_norm``,
-  ``plot_torques``, ``plot_joint_error``, ``plot_tc_sweep``.
+- ``plot_result(result)`` (also ``result.plot()``), ``plot_signal(results, "e1",
+  joints=[...], ax=...)`` to overlay runs by joint name, and the paper's figures:
+  ``plot_tracking``, ``plot_error_norm``, ``plot_torques``, ``plot_joint_error``,
+  ``plot_tc_sweep``.
 """
 
 from __future__ import annotations
@@ -20,8 +22,11 @@ from typing import TYPE_CHECKING, Any
 from ptc_ndof.simulation.result import register_plotter
 
 if TYPE_CHECKING:
+    from collections.abc import Sequence
+
     import numpy as np
     import pinocchio as pin
+    from matplotlib.axes import Axes
     from matplotlib.figure import Figure
 
     from ptc_ndof.model.robot import Robot
@@ -32,6 +37,7 @@ __all__ = [
     "plot_error_norm",
     "plot_joint_error",
     "plot_result",
+    "plot_signal",
     "plot_tc_sweep",
     "plot_torques",
     "plot_tracking",
@@ -41,7 +47,14 @@ __all__ = [
     "show_model",
 ]
 
-_PLOTS = ("plot_error_norm", "plot_joint_error", "plot_tc_sweep", "plot_torques", "plot_tracking")
+_PLOTS = (
+    "plot_error_norm",
+    "plot_joint_error",
+    "plot_signal",
+    "plot_tc_sweep",
+    "plot_torques",
+    "plot_tracking",
+)
 
 
 def save_html(
@@ -138,11 +151,20 @@ def close_viewers() -> None:
         module.close_viewers()
 
 
-def plot_result(result: Result, path: str | Path | None = None, *, dpi: int = 110) -> Figure:
-    """Quick look at one run; see :func:`ptc_ndof.viz.plots.plot_result`."""
-    from ptc_ndof.viz import plots as _plots
+def plot_result(
+    result: Result,
+    path: str | Path | None = None,
+    *,
+    ax: Axes | None = None,
+    joints: Sequence[str | int] | None = None,
+    signal: str = "q",
+    dpi: int = 110,
+) -> Figure:
+    """Quick look at one run, or one signal of some joints into ``ax``; see
+    :func:`ptc_ndof.viz.quicklook.plot_result`."""
+    from ptc_ndof.viz import quicklook
 
-    return _plots.plot_result(result, path, dpi=dpi)
+    return quicklook.plot_result(result, path, ax=ax, joints=joints, signal=signal, dpi=dpi)
 
 
 register_plotter(plot_result)

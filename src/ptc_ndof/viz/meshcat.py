@@ -160,7 +160,7 @@ def save_html(
     """Write a self-contained HTML animation of a simulation run (plays offline).
 
     Args:
-        result: The run; ``result.q`` (T, nq) is animated.
+        result: The run; ``result.q_config`` (T, nq) is animated.
         path: Output file (parent directories are created).
         robot: The robot that was simulated; None reloads it from ``result.meta``
             (see :func:`result_robot`).
@@ -205,7 +205,7 @@ def show(
     The server started here lives until :func:`close_viewers` or interpreter exit.
 
     Args:
-        result: The run; ``result.q`` (T, nq) is animated.
+        result: The run; ``result.q_config`` (T, nq) is animated.
         robot: The robot that was simulated; None reloads it from ``result.meta``.
         fps: Frames per second of simulated time in the animation.
         ghost: Draw the reference ``result.q_ref`` as a translucent ghost robot.
@@ -234,7 +234,7 @@ def result_robot(
 
     Raises:
         VisualizationError: ``result`` is not a Result, names no robot, the robot cannot be
-            loaded, or its configuration size differs from ``result.q``.
+            loaded, or its configuration size differs from ``result.q_config``.
     """
     from ptc_ndof.errors import PtcError
     from ptc_ndof.model.loading import load_robot
@@ -264,9 +264,10 @@ def result_robot(
             raise VisualizationError(
                 f"cannot reload the robot {spec!r} of this Result: {exc}; pass robot=..."
             ) from exc
-    if result.q.ndim != 2 or result.q.shape[1] != robot.nq:
+    if result.q_config.ndim != 2 or result.q_config.shape[1] != robot.nq:
         raise VisualizationError(
-            f"the Result's q has shape {result.q.shape} but the robot {robot.name!r} has "
+            f"the Result's q_config has shape {result.q_config.shape} but the robot "
+            f"{robot.name!r} has "
             f"nq = {robot.nq}; pass the robot that was simulated (robot=...)"
         )
     return robot
@@ -279,7 +280,7 @@ def _result_arrays(
     if result.t.size == 0:
         raise VisualizationError("the Result is empty (0 samples); nothing to animate")
     q_ref = robot.angles_to_q(result.q_ref) if ghost else None
-    return result.t, result.q, q_ref
+    return result.t, result.q_config, q_ref
 
 
 # --------------------------------------------------------------------------- validation

@@ -91,7 +91,7 @@ def record_inputs(robot_spec: str, steps: int = 200, robot: Any = None) -> tuple
             q0=built.q0,
             v0=built.v0,
         )
-        q, v = result.q, result.v
+        q, v = result.q_config, result.v
     except SimulationDiverged:
         angles = q_ref + 0.05
         q = angles if built.robot.is_euclidean else built.robot.angles_to_q(angles)
