@@ -17,7 +17,7 @@ from ptc_ndof.support.atomic import check_writable
 from ptc_ndof.support.progress import run_counter
 
 _UNITS = {**UNITS, "step_over_rnea": "RNEA"}
-_COLUMNS = ("ss_start", *METRIC_COLUMNS)  # the steady-state window first
+_COLUMNS = (*METRIC_COLUMNS, "ss_start")  # and the start of the steady-state window
 
 
 def _default(name: str) -> str:

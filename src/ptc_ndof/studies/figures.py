@@ -33,6 +33,7 @@ from ptc_ndof.simulation.metrics import overshoot, ss_rms
 from ptc_ndof.simulation.result import Result
 from ptc_ndof.support.progress import progress_bar
 from ptc_ndof.support.validation import positive_scalar
+from ptc_ndof.viz.parts import robot_title
 
 TC_SWEEP = (1.0, 1.5, 2.0)
 """s, the predefined times of Figure 10."""
@@ -151,7 +152,7 @@ def figure_plan(
     }
     runs = {**compare, **extreme, **hf_ntsmc, **sweep}
     c, e, s = tuple(compare), tuple(extreme), tuple(sweep)
-    where = "" if paper else f" ({robot})"
+    where = "" if paper else f" ({robot_title(robot)})"
     prefix = f"fig_{robot_slug(robot)}_"
 
     def pick(keys: tuple[str, ...], results: dict[str, Result]) -> dict[str, Result]:

@@ -7,13 +7,43 @@ import coal
 import numpy as np
 import pinocchio as pin
 
-__all__ = ["GHOST_RGBA", "ghost_geometry", "has_geometry", "skeleton_geometry"]
+__all__ = [
+    "GHOST_CHOICES",
+    "GHOST_RGBA",
+    "ghost_geometry",
+    "ghost_rgba",
+    "has_geometry",
+    "skeleton_geometry",
+]
 
-GHOST_RGBA = (0.15, 0.55, 1.0, 0.35)
-"""Colour and opacity of the reference ghost."""
+GHOST_CHOICES = (
+    (0.1, 0.8, 0.25, 0.35),  # green
+    (0.85, 0.1, 0.75, 0.35),  # magenta
+    (0.0, 0.8, 0.9, 0.35),  # cyan
+    (0.95, 0.85, 0.1, 0.35),  # yellow
+    (0.15, 0.35, 1.0, 0.35),  # blue
+)
+"""Colours (and opacity) the reference ghost may take: :func:`ghost_rgba` picks the one
+farthest from every link colour of the robot shown beside it."""
+GHOST_RGBA = GHOST_CHOICES[0]
+"""The ghost's colour beside the skeleton drawn for a model without visuals."""
 
 _LINK_RGBA = (0.55, 0.6, 0.7, 1.0)
 _JOINT_RGBA = (0.95, 0.55, 0.1, 1.0)
+
+
+def ghost_rgba(visual_model: pin.GeometryModel | None) -> tuple[float, ...]:
+    """The colour of :data:`GHOST_CHOICES` whose smallest RGB distance to the link colours
+    (``meshColor``) of ``visual_model`` is largest; without visuals, to the skeleton's link
+    and joint colours."""
+    if visual_model is None or not has_geometry(visual_model):
+        links = np.array([_LINK_RGBA[:3], _JOINT_RGBA[:3]])
+    else:
+        links = np.array([obj.meshColor[:3] for obj in visual_model.geometryObjects], float)
+    gaps = [float(np.min(np.linalg.norm(links - np.array(c[:3]), axis=1))) for c in GHOST_CHOICES]
+    return GHOST_CHOICES[int(np.argmax(gaps))]
+
+
 _EPS = 1e-9
 
 
@@ -109,20 +139,26 @@ def skeleton_geometry(model: pin.Model, rgba: tuple[float, ...] | None = None) -
     return geom
 
 
-def ghost_geometry(model: pin.Model, visual_model: pin.GeometryModel | None) -> pin.GeometryModel:
-    """Translucent copy of the visual model (or of the skeleton).
+def ghost_geometry(
+    model: pin.Model,
+    visual_model: pin.GeometryModel | None,
+    rgba: tuple[float, ...] | None = None,
+) -> pin.GeometryModel:
+    """Translucent copy of the visual model (or of the skeleton), in ``rgba`` (default
+    :func:`ghost_rgba` of the visual model).
 
     meshcat 0.3.2 ignores material overrides of Collada (.dae) meshes, so those are sent as
     plain triangle meshes (their coal BVH, whose vertices already include the mesh scale).
     """
+    rgba = ghost_rgba(visual_model) if rgba is None else rgba
     if visual_model is None or not has_geometry(visual_model):
-        return skeleton_geometry(model, GHOST_RGBA)
+        return skeleton_geometry(model, rgba)
     ghost = pin.GeometryModel()
     for obj in visual_model.geometryObjects:
         copy = pin.GeometryObject(obj)
         if copy.meshPath.lower().endswith(".dae") and isinstance(copy.geometry, coal.BVHModelBase):
             copy.meshPath = ""
             copy.meshScale = np.ones(3)
-        copy.meshColor = np.array(GHOST_RGBA, dtype=float)
+        copy.meshColor = np.array(rgba, dtype=float)
         ghost.addGeometryObject(copy)
     return ghost

@@ -15,8 +15,8 @@ from pinocchio.visualize import MeshcatVisualizer
 
 from ptc_ndof.errors import VisualizationError
 from ptc_ndof.viz.meshcat_geometry import (
-    GHOST_RGBA,
     ghost_geometry,
+    ghost_rgba,
     has_geometry,
     skeleton_geometry,
 )
@@ -62,8 +62,9 @@ def populate(
     visual = visual_model if has_geometry(visual_model) else skeleton_geometry(model)
     tracks = [(_load(vis, model, visual, collision_model, ROBOT_ROOT), q[frames])]
     if q_ref is not None:
-        ghost = ghost_geometry(model, visual_model)
-        tracks.append((_load(vis, model, ghost, None, GHOST_ROOT, GHOST_RGBA), q_ref[frames]))
+        rgba = ghost_rgba(visual_model)
+        ghost = ghost_geometry(model, visual_model, rgba)
+        tracks.append((_load(vis, model, ghost, None, GHOST_ROOT, rgba), q_ref[frames]))
     anim = Animation(default_framerate=fps)
     for viz, qs in tracks:
         _set_static(vis, viz, qs[0])

@@ -30,6 +30,7 @@ __all__ = [
     "log_norm",
     "mark_Tc",
     "robot_name",
+    "robot_title",
     "runs_of",
     "styles",
     "timed_Tc",
@@ -173,8 +174,17 @@ def effort_limits(res: Result) -> np.ndarray | None:
 
 
 def robot_name(meta: Mapping[str, Any]) -> str:
-    """The robot's name for a title: a URDF path becomes its file name without suffix."""
-    spec = str(meta.get("robot", ""))
-    if spec.endswith((".urdf", ".xml")) or "/" in spec or "\\" in spec:
-        return Path(spec.replace("\\", "/")).stem
-    return spec
+    """The name of a run's robot (``meta["robot"]``) for a title; see :func:`robot_title`."""
+    return robot_title(meta.get("robot", ""))
+
+
+def robot_title(spec: object) -> str:
+    """A robot spec as a title shows it: a URDF path becomes its file name without the
+    suffix, a loaded robot its name; a registry name stays as it is."""
+    name = getattr(spec, "name", None)
+    if isinstance(name, str) and not isinstance(spec, (str, Path)):
+        return name
+    text = str(spec)
+    if text.endswith((".urdf", ".xml")) or "/" in text or "\\" in text:
+        return Path(text.replace("\\", "/")).stem
+    return text

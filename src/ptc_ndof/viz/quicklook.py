@@ -158,7 +158,8 @@ def plot_result(
     legend_outside(axes[0, 0], fontsize="small")
     ax = axes[len(cols), 0]
     ax.semilogy(res.t, log_norm(res), color=colour, linewidth=1.0)
-    mark_Tc(ax, timed_Tc(res))
+    Tc = timed_Tc(res)
+    mark_Tc(ax, Tc if Tc is not None and Tc <= res.t[-1] else None)
     ax.set_ylabel("‖e1‖ [rad]")
     legend_outside(ax, fontsize="small")
     _torque_panel(axes[len(cols) + 1, 0], res, cols)
@@ -179,9 +180,10 @@ def _torque_panel(ax: Axes, res: Result, cols: list[int]) -> None:
         ax.plot(res.t, res.tau_applied[:, j], color=colour, lw=0.8, label=joint_name(res, j))
         if clipped:
             ax.plot(res.t, res.tau[:, j], color=colour, lw=0.6, ls="--", alpha=0.6)
-        if limits is not None and np.isfinite(limits[j]):
+    if limits is not None:
+        for limit in sorted({float(x) for x in limits[cols] if np.isfinite(x)}):
             for sign in (1.0, -1.0):
-                ax.axhline(sign * limits[j], color=colour, lw=0.8, ls="-.", alpha=0.8)
+                ax.axhline(sign * limit, color="0.3", lw=0.8, ls="-.")
     if clipped:
         ax.plot([], [], color="0.3", lw=0.6, ls="--", label="commanded")
     if limits is not None and np.isfinite(limits[cols]).any():
