@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from collections.abc import Mapping
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, NamedTuple
@@ -22,7 +22,13 @@ from ptc_ndof.controllers import Controller, controller_class, make_controller
 from ptc_ndof.design.feasibility import precheck, warn_if_infeasible
 from ptc_ndof.design.gains import default_gains
 from ptc_ndof.errors import DisturbanceError, ParameterError, ShapeError, UnknownNameError
-from ptc_ndof.model.loading import RobotSpec, is_robot_wrapper, load_robot, robot_label
+from ptc_ndof.model.loading import (
+    RobotSpec,
+    is_robot_wrapper,
+    load_robot,
+    robot_label,
+    robot_name,
+)
 from ptc_ndof.model.robot import Robot
 from ptc_ndof.plant import Plant, PlantParams, default_plant_params, make_plant
 from ptc_ndof.plant.disturbance import DisturbanceFn
@@ -32,6 +38,8 @@ from ptc_ndof.simulation.references import REFERENCES, Reference, ReferenceSpec,
 from ptc_ndof.simulation.result import Result
 from ptc_ndof.simulation.world import World
 from ptc_ndof.support import validation
+from ptc_ndof.support.suggest import did_you_mean
+from ptc_ndof.support.types import Gain
 from ptc_ndof.support.version import __version__
 
 
@@ -128,7 +136,8 @@ class Scenario:
             raise UnknownNameError(
                 f"controller must be a registry name (str), got {self.controller!r}"
             )
-        controller_class(self.controller)
+        # a display name or another spelling ("CT-PD", "Slotine–Li") → the registry name
+        object.__setattr__(self, "controller", controller_class(self.controller).name)
         if isinstance(self.reference, str) and self.reference not in REFERENCES:
             raise UnknownNameError(
                 f"unknown reference {self.reference!r}; known: {', '.join(REFERENCES)}, or pass "
@@ -215,6 +224,7 @@ class Scenario:
 
     def build(self, robot: Robot | None = None, *, world: World | None = None) -> Built:
         """Build the world (or take ``world``, built by this scenario) and the controller."""
+        check_gains(self.controller, self.controller_params)  # before the world is built
         if world is None:
             world = self.world(robot)
         controller = make_controller(
@@ -261,8 +271,11 @@ class Scenario:
         known = {f.name for f in dataclasses.fields(PlantParams)}
         unknown = sorted(set(self.plant) - known)
         if unknown:
+            kinds = name_kinds(self.controller)
+            hints = [f"{name!r}: {did_you_mean(name, kinds) or 'no such name'}" for name in unknown]
             raise ParameterError(
-                f"unknown plant option(s) {unknown}; known: {', '.join(sorted(known))}"
+                f"unknown plant option(s) {unknown} ({'; '.join(hints)}); the plant options "
+                f"are {', '.join(sorted(known))}"
             )
         return dataclasses.replace(base, **self.plant)
 
@@ -353,7 +366,9 @@ def _robot_spec(name: str, spec: Any) -> Any:
     """A robot spec as plain data: a RobotWrapper becomes a Robot (it does not pickle)."""
     if spec is None and name == "true_robot":
         return None
-    if isinstance(spec, (str, Path, Robot, pin.Model)):
+    if isinstance(spec, str):
+        return robot_name(spec)  # "UR5" → "ur5": one spelling in the metadata
+    if isinstance(spec, (Path, Robot, pin.Model)):
         return spec
     if is_robot_wrapper(spec):
         return load_robot(spec, lock=[])
@@ -389,11 +404,86 @@ def _vector(name: str, value: Any, n: int) -> np.ndarray:
     return arr
 
 
-def run(**kwargs: Any) -> Result:
-    """Shortcut: ``run(robot="panda", controller="baseline", k=40)`` = Scenario(...).run().
+def name_kinds(controller: str) -> dict[str, list[str]]:
+    """Every keyword :func:`run` takes, by kind: scenario fields, plant options (the
+    ``plant={...}`` dict) and the gains of ``controller``'s parameters."""
+    params = controller_class(controller).Params
+    return {
+        "a scenario field": [f.name for f in dataclasses.fields(Scenario)] + ["progress", "guard"],
+        "a plant option (pass plant={...})": [f.name for f in dataclasses.fields(PlantParams)],
+        f"a gain of {controller} ({params.__name__})": [f.name for f in dataclasses.fields(params)],
+    }
 
-    ``progress`` and ``guard`` go to :meth:`Scenario.run`.
+
+def check_gains(controller: str, names: Iterable[str]) -> None:
+    """ParameterError for a name that is no parameter of ``controller``, saying what it may
+    have meant and whether that is a scenario field, a plant option or a gain."""
+    kinds = name_kinds(controller)
+    gains = kinds[next(k for k in kinds if k.startswith("a gain"))]
+    unknown = [name for name in names if name not in gains]
+    if unknown:
+        hints = [f"{name!r}: {did_you_mean(name, kinds) or 'no such name'}" for name in unknown]
+        raise ParameterError(
+            f"unknown parameter(s) {unknown} for {controller} ({'; '.join(hints)}); its "
+            f"gains are {', '.join(sorted(gains))}"
+        )
+
+
+def run(
+    *,
+    robot: RobotSpec = Scenario.robot,
+    controller: str = Scenario.controller,
+    reference: ReferenceSpec = Scenario.reference,
+    duration: float = Scenario.duration,
+    dt: float = Scenario.dt,
+    Tc: float = Scenario.Tc,
+    nominal_mass_scale: float = Scenario.nominal_mass_scale,
+    controller_params: Mapping[str, Any] | None = None,
+    plant: PlantParams | Mapping[str, Any] | None = Scenario.plant,
+    q0: Iterable[float] | None = Scenario.q0,
+    v0: Iterable[float] | None = Scenario.v0,
+    lock: Iterable[str] | None = Scenario.lock,
+    seed: int = Scenario.seed,
+    true_robot: RobotSpec | None = Scenario.true_robot,
+    disturbance: DisturbanceFn | None = Scenario.disturbance,
+    log_every: int = Scenario.log_every,
+    progress: bool | None = False,
+    guard: DivergenceGuard = DivergenceGuard(),
+    **gains: Gain,
+) -> Result:
+    """Build and run a :class:`Scenario` in one call: ``run(robot="panda", duration=5, k=40)``.
+
+    Every keyword but the last three is the :class:`Scenario` field of that name (same
+    default, same meaning); ``progress`` and ``guard`` go to :meth:`Scenario.run`; any other
+    keyword is a gain of the controller (a field of its Params, e.g. ``k``, ``eta_a``),
+    added to ``controller_params``.
+
+    Raises:
+        ParameterError: a keyword is neither a field, nor a gain of the controller (the
+            message suggests the closest name and says whether it is a scenario field, a
+            plant option or a gain), or has an impossible value.
+        UnknownNameError: unknown controller, reference or robot name.
+        SimulationDiverged: the run left the guard's bounds (``exc.result``: the partial run).
     """
-    progress = kwargs.pop("progress", False)
-    guard = kwargs.pop("guard", DivergenceGuard())
-    return Scenario().with_params(**kwargs).run(progress=progress, guard=guard)
+    if isinstance(controller, str):  # else Scenario says what a controller name is
+        controller = controller_class(controller).name
+        check_gains(controller, gains)
+    scenario = Scenario(
+        robot=robot,
+        controller=controller,
+        reference=reference,
+        duration=duration,
+        dt=dt,
+        Tc=Tc,
+        nominal_mass_scale=nominal_mass_scale,
+        controller_params={**(controller_params or {}), **gains},
+        plant=plant if isinstance(plant, PlantParams) or plant is None else dict(plant),
+        q0=None if q0 is None else tuple(q0),
+        v0=None if v0 is None else tuple(v0),
+        lock=None if lock is None else tuple(lock),
+        seed=seed,
+        true_robot=true_robot,
+        disturbance=disturbance,
+        log_every=log_every,
+    )
+    return scenario.run(progress=progress, guard=guard)

@@ -288,15 +288,38 @@ def cmd_compare(args: argparse.Namespace) -> int:
 
 
 def add_robots(sub: Any) -> None:
-    sub.add_parser("robots", help="list the robot names --robot accepts")
+    sub.add_parser(
+        "robots",
+        help="list the robot names --robot accepts (any case), with every "
+        "example-robot-data arm that loads and its DOF",
+    )
 
 
 def cmd_robots(args: argparse.Namespace) -> int:
     from ptc_ndof.model import available_robots
+    from ptc_ndof.model.loading import robot_dofs
 
-    for name, text in available_robots().items():
-        print(f"{name:<16} {text}")
+    names = available_robots()
+    dofs = robot_dofs()
+    for name, text in names.items():
+        print(f"{name:<16} {_dof(dofs.get(name)):<18} {text}")
+    others = {name: dof for name, dof in dofs.items() if name not in names}
+    if others:
+        print()
+        print("Other fixed-base example-robot-data models (each loads by its name):")
+        for name, dof in others.items():
+            print(f"{name:<28} {_dof(dof)}")
     return 0
+
+
+def _dof(dof: tuple[int, int, int] | None) -> str:
+    """'7 DOF (+2 locked)', '6 DOF (nq = 9)' or '' for a pattern such as chain:N."""
+    if dof is None:
+        return ""
+    nv, locked, nq = dof
+    notes = [f"+{locked} locked"] if locked else []
+    notes += [f"nq = {nq}, continuous joints"] if nq != nv + locked else []
+    return f"{nv} DOF" + (f" ({'; '.join(notes)})" if notes else "")
 
 
 COMMANDS = [(add_run, cmd_run), (add_compare, cmd_compare), (add_robots, cmd_robots)]

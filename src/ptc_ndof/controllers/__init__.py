@@ -38,14 +38,26 @@ CONTROLLERS: dict[str, type[Controller]] = cast(
 )
 
 
+def _folded(name: str) -> str:
+    """A controller name as compared: case, dashes (en dash too), spaces and underscores
+    ignored ("CT-PD", "Slotine–Li" and "slotine_li" are "ctpd", "slotineli")."""
+    return "".join(c for c in name.lower() if c not in "-–— _")
+
+
 def controller_class(name: str) -> type[Controller]:
-    """The class registered under ``name``, or UnknownNameError listing the known names."""
-    try:
-        return CONTROLLERS[name]
-    except KeyError:
+    """The class registered under ``name`` or under its display name (``label``), in any
+    case and with any dashes ("CT-PD", "Slotine–Li"), or UnknownNameError listing the names."""
+    cls = CONTROLLERS.get(name)
+    if cls is None and isinstance(name, str):
+        aliases = {_folded(cls.label or key): cls for key, cls in CONTROLLERS.items()}
+        aliases.update({_folded(key): cls for key, cls in CONTROLLERS.items()})
+        cls = aliases.get(_folded(name))
+    if cls is None:
         raise UnknownNameError(
-            f"unknown controller {name!r}; known: {', '.join(CONTROLLERS)}"
-        ) from None
+            f"unknown controller {name!r}; known: {', '.join(CONTROLLERS)} (or their display "
+            f"names: {', '.join(c.label or k for k, c in CONTROLLERS.items())})"
+        )
+    return cls
 
 
 def make_controller(name: str, robot: Robot, **params: Any) -> Controller:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import warnings
 from pathlib import Path
 
@@ -78,6 +79,29 @@ def from_wrapper(wrapper: object, name: str | None = None) -> Robot:
         q_home=np.zeros(0) if q0 is None else np.asarray(q0, dtype=float),
         urdf_path=Path(urdf).resolve() if isinstance(urdf, (str, Path)) and urdf else None,
     )
+
+
+@functools.cache
+def erd_arms() -> dict[str, tuple[int, int]]:
+    """{name: (nq, nv)} of every fixed-base example-robot-data model whose URDF builds (its
+    kinematics only: no mesh is read, so the whole list takes a fraction of a second and
+    needs no network), in example-robot-data's order; computed once per process."""
+    try:
+        import pinocchio as pin
+        from example_robot_data.robots_loader import ROBOTS
+    except Exception:  # pragma: no cover - example-robot-data is a dependency
+        return {}
+    arms: dict[str, tuple[int, int]] = {}
+    for name, loader in ROBOTS.items():
+        if getattr(loader, "free_flyer", False) and name not in FIXED_BASE_ERD:
+            continue
+        try:
+            model = pin.buildModelFromUrdf(str(erd_urdf(name)))
+        except Exception:  # a model that does not build is not listed
+            continue
+        if model.nv > 0:
+            arms[name] = (int(model.nq), int(model.nv))
+    return arms
 
 
 def erd_names() -> set[str]:

@@ -21,7 +21,7 @@ import pinocchio as pin
 
 from ptc_ndof.errors import UnknownNameError
 from ptc_ndof.model import generator, registry
-from ptc_ndof.model.erd import erd_names, from_wrapper, load_example_robot_data
+from ptc_ndof.model.erd import erd_arms, erd_names, from_wrapper, load_example_robot_data
 from ptc_ndof.model.robot import Robot
 
 RobotSpec = str | Path | Robot | pin.Model
@@ -38,6 +38,23 @@ def is_robot_wrapper(obj: object) -> bool:
     """True for a ``pinocchio.RobotWrapper`` (what ``example_robot_data.load`` returns)."""
     wrapper = getattr(pin, "RobotWrapper", None)
     return wrapper is not None and isinstance(obj, wrapper)
+
+
+def robot_name(text: str) -> str:
+    """A shipped or example-robot-data name in its registry spelling, whatever the case
+    ("UR5" → "ur5", "Panda" → "panda", "CHAIN:6" → "chain:6"); a path or an unknown name is
+    returned as it is."""
+    text = text.strip()
+    if text.lower().startswith("chain:"):
+        return text.lower()
+    if text in registry.SHIPPED or _is_path(text):
+        return text
+    names = {name.lower(): name for name in (*registry.SHIPPED, *sorted(erd_names()))}
+    return names.get(text.lower(), text)
+
+
+def _is_path(text: str) -> bool:
+    return text.endswith((".urdf", ".xml")) or "/" in text or "\\" in text or Path(text).exists()
 
 
 def robot_label(spec: object) -> str:
@@ -115,7 +132,7 @@ def load_robot(
     if is_robot_wrapper(spec):
         robot = from_wrapper(spec)
         return robot.locked(lock) if lock else robot
-    text = str(spec).strip()
+    text = robot_name(str(spec))
     key = _cache_key(text, lock, package_dirs)
     with _cache_lock:
         hit = _cache.get(key) if key is not None else None
@@ -145,21 +162,48 @@ def _load_text(text: str, lock: Sequence[str] | None, package_dirs: Sequence[str
     elif text in registry.SHIPPED:
         robot = Robot.from_urdf(registry.shipped_path(text), name=text, check=False)
         robot.spec = text
-    elif text.endswith((".urdf", ".xml")) or "/" in text or "\\" in text or Path(text).exists():
+    elif _is_path(text):
         robot = Robot.from_urdf(text, package_dirs=package_dirs)
     elif text in erd_names():
         robot = load_example_robot_data(text)
     else:
-        known = ", ".join(sorted(registry.available_robots()))
-        raise UnknownNameError(
-            f"unknown robot {text!r}. Known names: {known}; or give a path to a .urdf file"
-        )
+        raise UnknownNameError(_unknown_robot(text))
     locks = (
         DEFAULT_LOCKS.get(text, ())
         if lock is None
         else ((lock,) if isinstance(lock, str) else tuple(lock))
     )
     return robot.locked(locks) if locks else robot
+
+
+def robot_dofs() -> dict[str, tuple[int, int, int]]:
+    """{name: (DOF as loaded, joints locked by default, nq)} of the shipped robots and of
+    every fixed-base example-robot-data model that builds (kinematics only: no mesh is read,
+    no network is asked, the list takes well under a second)."""
+    out = {}
+    for name in registry.SHIPPED:
+        model = pin.buildModelFromUrdf(str(registry.shipped_path(name)))
+        out[name] = (int(model.nv), 0, int(model.nq))
+    for name, (nq, nv) in erd_arms().items():
+        locked = len(DEFAULT_LOCKS.get(name, ()))
+        out[name] = (nv - locked, locked, nq)
+    return out
+
+
+def _unknown_robot(text: str) -> str:
+    """The message for a robot name that is neither registered nor a file."""
+    import difflib
+
+    known = sorted(registry.available_robots())
+    close = difflib.get_close_matches(text.lower(), [*known, *sorted(erd_names())], n=1)
+    hint = f"did you mean {close[0]!r}? " if close else ""
+    arms = erd_arms()
+    others = [name for name in ("kinova", "ur5_limited", "bravo7_no_ee", "baxter") if name in arms]
+    return (
+        f"unknown robot {text!r}; {hint}known names: {', '.join(known)}. Any fixed-base "
+        f"example-robot-data arm works too (e.g. {', '.join(others)}; `ptc-ndof robots` lists "
+        "them all with their DOF), or give a path to a .urdf file"
+    )
 
 
 def _load_chain(text: str) -> Robot:

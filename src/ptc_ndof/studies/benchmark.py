@@ -46,7 +46,7 @@ import time
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -63,6 +63,9 @@ from ptc_ndof.studies.sweep.backends import BACKENDS, get_backend
 from ptc_ndof.studies.sweep.grid import Task
 from ptc_ndof.support import validation
 from ptc_ndof.support.atomic import atomic_write
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
 
 __all__ = [
     "AXES",
@@ -449,7 +452,7 @@ def save_table(table: SweepTable, path: str | Path) -> Path:
     return atomic_write(path, table.save, kind="benchmark table")
 
 
-def benchmark_figure(table: SweepTable, path: str | Path | None = None) -> Any:
+def benchmark_figure(table: SweepTable, path: str | Path | None = None) -> Figure:
     """Error against torque smoothness, one panel per robot, one marker per run.
 
     x: torque total variation (N·m/s, log: left is smoother), y: steady-state RMS of ‖e1‖
