@@ -1,13 +1,19 @@
-# Documentation site: pip install -e ".[docs]" && mkdocs build --strict  (output in site/)
+# Documentation site: pip install -e ".[dev]" && mkdocs build --strict  (output in site/).
+# The built site is browsable from site/index.html as files, without a server: page links
+# end in .html (use_directory_urls: false), search runs offline (the offline plugin) and the
+# maths is typeset by the MathJax copy in docs/javascripts/mathjax (no network).
 site_name: ptc_ndof
 site_description: PTC-RLC robust-learning control for any URDF robot arm (Pinocchio)
 docs_dir: docs
 strict: true
+use_directory_urls: false
 exclude_docs: |
   _hooks/
+  javascripts/mathjax/README.md
 
 theme:
   name: material
+  font: false  # the system fonts: no request to a font service
   features:
     - navigation.sections
     - navigation.top
@@ -23,6 +29,7 @@ theme:
 
 hooks:
   - docs/_hooks/readme_sections.py
+  - docs/_hooks/cli_reference.py
 
 markdown_extensions:
   - admonition
@@ -36,9 +43,21 @@ markdown_extensions:
   - pymdownx.snippets:
       base_path: ["."]
       check_paths: true
+  - pymdownx.arithmatex:
+      generic: true
+
+extra:
+  # the offline plugin's search shim, bundled (else it is loaded from a CDN)
+  polyfills:
+    - javascripts/iframe-worker/shim.js
+
+extra_javascript:
+  - javascripts/mathjax-config.js
+  - javascripts/mathjax/tex-svg.js
 
 plugins:
   - search
+  - offline
   - mkdocstrings:
       default_handler: python
       handlers:

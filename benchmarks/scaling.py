@@ -1,4 +1,4 @@
-"""Control-step cost against the number of joints on generated chains (issue 4).
+"""Control-step cost against the number of joints on generated chains.
 
     python benchmarks/scaling.py                       # n = 2, 4, 8, 16, 32, 64
     python benchmarks/scaling.py --out benchmarks/out  # PNG + JSON there (the default)

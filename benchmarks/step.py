@@ -1,4 +1,4 @@
-"""Control-step and simulated-step timings (issue 4); a thin wrapper of ptc_ndof.bench.
+"""Control-step and simulated-step timings; a thin wrapper of ptc_ndof.bench.
 
     python benchmarks/step.py                 # table: two-link, panda, chain:16
     python benchmarks/step.py --json          # one JSON object

@@ -7,7 +7,7 @@ as the engine, joint damping, rotor armature, dry friction and a 1 kg payload.
 Each row is the robot's default scenario (nominal masses 1.8 × true, its default disturbance
 and saturation, :func:`ptc_ndof.plant.default_plant_params`) with the true plant changed as the
 "extra physics" column says; the controller never sees the change. Prints the Markdown table
-of the README ("Done when" of issue 11): ss_rms (rad, RMS of ‖e1‖ after Tc), torque total
+of the README: ss_rms (rad, RMS of ‖e1‖ after Tc), torque total
 variation (N·m/s), peak torque (N·m), and ss_rms relative to the Pinocchio row.
 """
 

@@ -213,7 +213,7 @@ def test_the_rules_catch_a_circle_and_an_upward_import() -> None:
     assert "plant" not in ALLOWED["controllers"] and "controllers" not in ALLOWED["plant"]
 
 
-# Modules being split right now by another change (issue 10); remove an entry once it is done.
+# Modules being split right now by another change; remove an entry once it is done.
 PENDING_SPLIT: dict[str, str] = {}
 
 

@@ -1,4 +1,4 @@
-"""Atomic writes (issue 14, data loss): concurrent writers, a full disk, Ctrl-C while saving and
+"""Atomic writes (no data loss): concurrent writers, a full disk, Ctrl-C while saving and
 a failing figure leave the previous file (or one complete new one) and no temporary file;
 check_writable refuses unusable outputs before any work."""
 

@@ -1,4 +1,4 @@
-"""The CLI loses no result (issue 14, data loss): an unusable --out is refused before the
+"""The CLI loses no result: an unusable --out is refused before the
 simulation, the metrics are printed even when saving fails, compare goes on after a diverging
 controller, and an interrupted run is saved as a partial file and exits 130."""
 

@@ -59,8 +59,20 @@ def test_every_example_is_tested():
         "dof_scaling.py",
         "meshcat_animation.py",
         "own_loop_mujoco.py",
+        "own_loop.py",
     }
     assert {p.name for p in EXAMPLES.glob("*.py")} == tested
+
+
+def test_own_loop_is_the_library_loop(tmp_path):
+    """Stepping the controller and the plant by hand gives simulate()'s final error (the
+    number docs/getting-started.md shows for 10 s)."""
+    from ptc_ndof import Scenario
+
+    out = _run("own_loop.py", "2", cwd=tmp_path)
+    error = float(out.split(":")[-1].split()[0])
+    final = float(Scenario(duration=2.0).run().error_norm[-1])
+    assert error == pytest.approx(final, rel=1e-2)
 
 
 def test_own_loop_mujoco(tmp_path):

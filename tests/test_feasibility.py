@@ -1,4 +1,4 @@
-"""The pre-run feasibility check (issue 14): torque the reference needs vs the effort limits."""
+"""The pre-run feasibility check: torque the reference needs vs the effort limits."""
 
 from __future__ import annotations
 

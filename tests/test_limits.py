@@ -1,4 +1,4 @@
-"""Bounded resources (issue 14): memory estimates before allocating, log decimation, zip bombs.
+"""Bounded resources: memory estimates before allocating, log decimation, zip bombs.
 
 Every limit is lowered through its environment variable so the tests stay small and fast.
 """

@@ -1,4 +1,4 @@
-"""Wrong or leaking messages (issue 14): one line naming the real cause, API and CLI.
+"""Wrong or leaking messages: one line naming the real cause, API and CLI.
 
 URDFs with NaN numbers, zero axes, absurd masses, foreign encodings, detached loops, deep
 trees and large files; gains given as booleans or 2-D lists; a huge Tc; a reference that

@@ -17,7 +17,7 @@ from ptc_ndof.studies.paper import STUDIES, plot_study
 from ptc_ndof.studies.sweep import SweepTable
 from ptc_ndof.viz import palette, plots
 
-COMPARED = ("ptc-rlc", "baseline", "ntsmc", "ctpd")  # the four: two shared an orange
+COMPARED = ("ptc-rlc", "baseline", "ntsmc", "ctpd")  # four that once shared an orange
 
 
 def _handle_colour(handle) -> str:

@@ -1,4 +1,4 @@
-"""Release basics (issue 15): one version everywhere, ``--version``, LICENSE in wheel and sdist."""
+"""Release basics: one version everywhere, ``--version``, LICENSE in wheel and sdist."""
 
 from __future__ import annotations
 

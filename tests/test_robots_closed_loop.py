@@ -1,4 +1,4 @@
-"""Any URDF arm (issue 3): nominal model, mass scaling, references, closed loop, bad input
+"""Any URDF arm: nominal model, mass scaling, references, closed loop, bad input
 (the gains: test_gains.py; per-joint gains of every controller: test_controllers.py).
 
 Parametrised over two-link, panda, ur5, chain:3 and chain:12. The closed-loop runs are short

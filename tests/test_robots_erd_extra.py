@@ -1,4 +1,4 @@
-"""so100 / so101 (issue 14): fixed-base arms example-robot-data ships with a free-flyer root."""
+"""so100 / so101: fixed-base arms example-robot-data ships with a free-flyer root."""
 
 from __future__ import annotations
 

@@ -1,6 +1,6 @@
-"""Another robot as the truth (Scenario(true_robot=...), --true-robot SPEC) and the CLI flags of
-issue 11 (--true-robot, --disturbance): the plant integrates the true robot, the controller
-keeps robot.scaled(nominal_mass_scale); mismatching joints and every bad input are one line."""
+"""Another robot as the truth (Scenario(true_robot=...), --true-robot SPEC) and the CLI flags
+--true-robot and --disturbance: the plant integrates the true robot, the controller keeps
+robot.scaled(nominal_mass_scale); mismatching joints and every bad input are one line."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Sweeps lose no finished run (issue 14, data loss): rows reach the disk as runs finish, a
+"""Sweeps lose no finished run: rows reach the disk as runs finish, a
 dead worker is a failure row naming the cause while the other runs go on, Ctrl-C keeps the
 finished rows and ``resume`` runs only the missing ones; a bad ``out`` fails before any run."""
 

@@ -267,7 +267,7 @@ class _Tuned:
 def _check_tuner() -> None:
     if importlib.util.find_spec("ptc_ndof.studies.tune") is None:
         raise MissingDependencyError(
-            "tuned gains need the tuner ptc_ndof.tune (issue 12), which this version does not "
+            "tuned gains need the tuner ptc_ndof.tune, which this version does not "
             "have yet; run the benchmark with its default gains (drop --tuned / tuned=True)"
         )
 

@@ -1,6 +1,6 @@
 """Benchmarks of the compiled control step, the simulation loop and the DOF scaling.
 
-Timings on a shared machine are noisy, so every number here is a ratio measured in one run:
+Timings on a loaded machine are noisy, so every number here is a ratio measured in one run:
 the functions being compared are timed in interleaved blocks (block i of every function, then
 block i + 1 of every function, ...), each block's time is divided by its call count, and the
 report gives the median over blocks, and the median over blocks of each block's ratio to the
