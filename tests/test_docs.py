@@ -68,6 +68,12 @@ def test_site_works_from_files_without_a_network():
     )
 
 
+def test_snippet_includes_are_intact():
+    """A code formatter once rewrote ``--8<-- "file"`` as the Python ``--8 < --"file"``."""
+    for page in DOCS.rglob("*.md"):
+        assert "--8 < --" not in page.read_text(encoding="utf-8"), page.name
+
+
 def _pages() -> list[Path]:
     return [ROOT / "README.md", ROOT / "CHANGELOG.md", *DOCS.rglob("*.md")]
 
