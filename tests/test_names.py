@@ -102,5 +102,5 @@ def test_cli_robots_and_the_unknown_robot_error(capsys):
     with pytest.raises(UnknownNameError) as info:
         ptc_ndof.load_robot("pandaa")
     text = str(info.value)
-    assert "did you mean 'panda'?" in text
+    assert "(did you mean 'panda'?)" in text
     assert "Any fixed-base example-robot-data arm works too (e.g. kinova" in text

@@ -15,7 +15,7 @@ import pytest
 pytest.importorskip("mujoco")
 
 from ptc_ndof import metrics
-from ptc_ndof.cli import main
+from ptc_ndof.cli import JSON_KEYS, main
 from ptc_ndof.errors import (
     FloatingBaseError,
     JointMismatchError,
@@ -81,7 +81,8 @@ def test_cli_run_json_agrees_on_every_metric(robot, capsys):
             == 0
         )
         out[engine] = json.loads(capsys.readouterr().out)
-    for key in set(out["pinocchio"]) - TIMING:
+    assert out["pinocchio"]["nan_reasons"] == out["mujoco"]["nan_reasons"]
+    for key in set(JSON_KEYS) - TIMING:
         assert _relative(out["pinocchio"][key], out["mujoco"][key]) <= 1e-6, key
 
 

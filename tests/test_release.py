@@ -79,7 +79,7 @@ def test_readme_install_command_is_what_ci_installs():
     ci = (ROOT / ".ci" / "run").read_text()
     assert 'pip install -e ".[dev]"' in readme.split("```")[1]  # the README's first command
     assert 'pip install -e ".[dev]"' in ci
-    assert 'pip install -e ".[docs]" && mkdocs build --strict' in readme
+    assert "mkdocs build --strict" in readme and "site/index.html" in readme
     for check in (
         "ruff check .",
         "ruff format --check .",

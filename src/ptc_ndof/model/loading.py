@@ -196,11 +196,11 @@ def _unknown_robot(text: str) -> str:
 
     known = sorted(registry.available_robots())
     close = difflib.get_close_matches(text.lower(), [*known, *sorted(erd_names())], n=1)
-    hint = f"did you mean {close[0]!r}? " if close else ""
+    hint = f" (did you mean {close[0]!r}?)" if close else ""
     arms = erd_arms()
     others = [name for name in ("kinova", "ur5_limited", "bravo7_no_ee", "baxter") if name in arms]
     return (
-        f"unknown robot {text!r}; {hint}known names: {', '.join(known)}. Any fixed-base "
+        f"unknown robot {text!r}{hint}. Known names: {', '.join(known)}. Any fixed-base "
         f"example-robot-data arm works too (e.g. {', '.join(others)}; `ptc-ndof robots` lists "
         "them all with their DOF), or give a path to a .urdf file"
     )
