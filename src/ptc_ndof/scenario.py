@@ -38,7 +38,7 @@ from ptc_ndof.simulation.references import REFERENCES, Reference, ReferenceSpec,
 from ptc_ndof.simulation.result import Result
 from ptc_ndof.simulation.world import World
 from ptc_ndof.support import validation
-from ptc_ndof.support.suggest import did_you_mean
+from ptc_ndof.support.suggest import check_names
 from ptc_ndof.support.types import Gain
 from ptc_ndof.support.version import __version__
 
@@ -268,15 +268,8 @@ class Scenario:
         base = default_plant_params(robot)
         if not self.plant:
             return base
-        known = {f.name for f in dataclasses.fields(PlantParams)}
-        unknown = sorted(set(self.plant) - known)
-        if unknown:
-            kinds = name_kinds(self.controller)
-            hints = [f"{name!r}: {did_you_mean(name, kinds) or 'no such name'}" for name in unknown]
-            raise ParameterError(
-                f"unknown plant option(s) {unknown} ({'; '.join(hints)}); the plant options "
-                f"are {', '.join(sorted(known))}"
-            )
+        kinds = name_kinds(self.controller)
+        check_names(sorted(self.plant), kinds, _PLANT, "plant option(s) {}", "the options are")
         return dataclasses.replace(base, **self.plant)
 
     def _initial_state(self, robot: Robot, reference: Reference) -> tuple[np.ndarray, np.ndarray]:
@@ -404,13 +397,16 @@ def _vector(name: str, value: Any, n: int) -> np.ndarray:
     return arr
 
 
+_PLANT = "a plant option (pass plant={...})"
+
+
 def name_kinds(controller: str) -> dict[str, list[str]]:
-    """Every keyword :func:`run` takes, by kind: scenario fields, plant options (the
-    ``plant={...}`` dict) and the gains of ``controller``'s parameters."""
+    """Every keyword :func:`run` takes, by kind: scenario fields, plant options and the gains
+    of ``controller`` (the last key)."""
     params = controller_class(controller).Params
     return {
         "a scenario field": [f.name for f in dataclasses.fields(Scenario)] + ["progress", "guard"],
-        "a plant option (pass plant={...})": [f.name for f in dataclasses.fields(PlantParams)],
+        _PLANT: [f.name for f in dataclasses.fields(PlantParams)],
         f"a gain of {controller} ({params.__name__})": [f.name for f in dataclasses.fields(params)],
     }
 
@@ -419,14 +415,9 @@ def check_gains(controller: str, names: Iterable[str]) -> None:
     """ParameterError for a name that is no parameter of ``controller``, saying what it may
     have meant and whether that is a scenario field, a plant option or a gain."""
     kinds = name_kinds(controller)
-    gains = kinds[next(k for k in kinds if k.startswith("a gain"))]
-    unknown = [name for name in names if name not in gains]
-    if unknown:
-        hints = [f"{name!r}: {did_you_mean(name, kinds) or 'no such name'}" for name in unknown]
-        raise ParameterError(
-            f"unknown parameter(s) {unknown} for {controller} ({'; '.join(hints)}); its "
-            f"gains are {', '.join(sorted(gains))}"
-        )
+    check_names(
+        names, kinds, list(kinds)[-1], f"parameter(s) {{}} for {controller}", "its gains are"
+    )
 
 
 def run(

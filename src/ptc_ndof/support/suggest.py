@@ -8,9 +8,11 @@ gains), so the message says both the likely spelling and where that name belongs
 from __future__ import annotations
 
 import difflib
-from collections.abc import Collection, Mapping
+from collections.abc import Collection, Iterable, Mapping
 
-__all__ = ["closest", "did_you_mean"]
+from ptc_ndof.errors import ParameterError
+
+__all__ = ["check_names", "closest", "did_you_mean"]
 
 
 def closest(name: str, kinds: Mapping[str, Collection[str]]) -> tuple[str, str] | None:
@@ -40,3 +42,20 @@ def did_you_mean(name: str, kinds: Mapping[str, Collection[str]]) -> str:
     if known == name:
         return f"{name!r} is {kind}"
     return f"did you mean {known!r} ({kind})?"
+
+
+def check_names(
+    given: Iterable[str], kinds: Mapping[str, Collection[str]], kind: str, what: str, listing: str
+) -> None:
+    """ParameterError when a name of ``given`` is not one of ``kinds[kind]``.
+
+    ``what`` names them, "{}" standing for their list ("plant option(s) {}"); each unknown
+    one gets :func:`did_you_mean` over every kind; the message ends with ``listing`` ("the
+    options are") and the names of ``kind``."""
+    known = kinds[kind]
+    unknown = [name for name in given if name not in known]
+    if unknown:
+        hints = "; ".join(f"{n!r}: {did_you_mean(n, kinds) or 'no such name'}" for n in unknown)
+        raise ParameterError(
+            f"unknown {what.format(unknown)} ({hints}); {listing} {', '.join(sorted(known))}"
+        )
