@@ -137,7 +137,7 @@ class Scenario:
                 f"controller must be a registry name (str), got {self.controller!r}"
             )
         # a display name or another spelling ("CT-PD", "Slotine–Li") → the registry name
-        object.__setattr__(self, "controller", controller_class(self.controller).name)
+        object.__setattr__(self, "controller", registry_name(self.controller))
         if isinstance(self.reference, str) and self.reference not in REFERENCES:
             raise UnknownNameError(
                 f"unknown reference {self.reference!r}; known: {', '.join(REFERENCES)}, or pass "
@@ -397,6 +397,17 @@ def _vector(name: str, value: Any, n: int) -> np.ndarray:
     return arr
 
 
+def registry_name(controller: str) -> str:
+    """The key under which ``controller`` (any spelling :func:`controller_class` takes) is
+    registered: "CT-PD" → "ctpd"."""
+    from ptc_ndof.controllers import CONTROLLERS
+
+    cls = controller_class(controller)
+    if CONTROLLERS.get(controller) is cls:
+        return controller
+    return next(key for key, registered in CONTROLLERS.items() if registered is cls)
+
+
 _PLANT = "a plant option (pass plant={...})"
 
 
@@ -457,7 +468,7 @@ def run(
         SimulationDiverged: the run left the guard's bounds (``exc.result``: the partial run).
     """
     if isinstance(controller, str):  # else Scenario says what a controller name is
-        controller = controller_class(controller).name
+        controller = registry_name(controller)
         check_gains(controller, gains)
     scenario = Scenario(
         robot=robot,
