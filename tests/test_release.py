@@ -1,4 +1,4 @@
-"""Release basics (issue 15): one version everywhere, ``--version``, LICENSE in wheel and sdist."""
+"""Release basics: one version everywhere, ``--version``, LICENSE in wheel and sdist."""
 
 from __future__ import annotations
 
@@ -79,7 +79,7 @@ def test_readme_install_command_is_what_ci_installs():
     ci = (ROOT / ".ci" / "run").read_text()
     assert 'pip install -e ".[dev]"' in readme.split("```")[1]  # the README's first command
     assert 'pip install -e ".[dev]"' in ci
-    assert 'pip install -e ".[docs]" && mkdocs build --strict' in readme
+    assert "mkdocs build --strict" in readme and "site/index.html" in readme
     for check in (
         "ruff check .",
         "ruff format --check .",

@@ -10,6 +10,7 @@ and the model; only the studies, the command line and the public API import it.
 from __future__ import annotations
 
 from ptc_ndof.scenario.batch import BATCH_FIELDS, run_batch
-from ptc_ndof.scenario.core import Built, Scenario, run
+from ptc_ndof.scenario.core import Built, Scenario
+from ptc_ndof.scenario.shortcut import run
 
 __all__ = ["BATCH_FIELDS", "Built", "Scenario", "run", "run_batch"]

@@ -11,7 +11,7 @@ from __future__ import annotations
 import copy
 import dataclasses
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -23,7 +23,13 @@ from ptc_ndof.controllers import controller_class, make_controller
 from ptc_ndof.design.feasibility import precheck, warn_if_infeasible
 from ptc_ndof.design.gains import default_gains
 from ptc_ndof.errors import DisturbanceError, ParameterError, ShapeError, UnknownNameError
-from ptc_ndof.model.loading import RobotSpec, is_robot_wrapper, load_robot, robot_label
+from ptc_ndof.model.loading import (
+    RobotSpec,
+    is_robot_wrapper,
+    load_robot,
+    robot_label,
+    robot_name,
+)
 from ptc_ndof.model.robot import Robot
 from ptc_ndof.plant import PlantParams, default_plant_params, make_plant
 from ptc_ndof.plant.disturbance import DisturbanceFn
@@ -35,13 +41,14 @@ from ptc_ndof.simulation.references import REFERENCES, Reference, ReferenceSpec,
 from ptc_ndof.simulation.result import Result
 from ptc_ndof.simulation.world import World
 from ptc_ndof.support import validation
+from ptc_ndof.support.suggest import check_names
 from ptc_ndof.support.version import __version__
 
 _DESIGNED: dict[tuple[Any, ...], dict[str, Any]] = {}
 """Designed default gains by (robot name, locks, controller, mass scale, plant, reference, dt)."""
 
 
-def registry_name(spec: str) -> bool:
+def _named_robot(spec: str) -> bool:
     """A spec that names a shipped, example-robot-data or generated robot (not a file)."""
     from ptc_ndof.model.registry import SHIPPED
 
@@ -135,7 +142,8 @@ class Scenario:
             raise UnknownNameError(
                 f"controller must be a registry name (str), got {self.controller!r}"
             )
-        controller_class(self.controller)
+        # a display name or another spelling ("CT-PD", "Slotine–Li") → the registry name
+        object.__setattr__(self, "controller", registry_name(self.controller))
         if isinstance(self.reference, str) and self.reference not in REFERENCES:
             raise UnknownNameError(
                 f"unknown reference {self.reference!r}; known: {', '.join(REFERENCES)}, or pass "
@@ -214,7 +222,7 @@ class Scenario:
                 self.robot, self.lock, self.controller, self.nominal_mass_scale,
                 repr(world.plant_params), self.reference, self.dt,
             )  # fmt: skip
-            if world.true is not world.robot or not registry_name(self.robot):
+            if world.true is not world.robot or not _named_robot(self.robot):
                 key = None
         if key is not None and key in _DESIGNED:
             return copy.deepcopy(_DESIGNED[key])
@@ -249,6 +257,7 @@ class Scenario:
 
     def build(self, robot: Robot | None = None, *, world: World | None = None) -> Built:
         """Build the world (or take ``world``, built by this scenario) and the controller."""
+        check_gains(self.controller, self.controller_params)  # before the world is built
         if world is None:
             world = self.world(robot)
         controller = make_controller(
@@ -292,12 +301,8 @@ class Scenario:
         base = default_plant_params(robot)
         if not self.plant:
             return base
-        known = {f.name for f in dataclasses.fields(PlantParams)}
-        unknown = sorted(set(self.plant) - known)
-        if unknown:
-            raise ParameterError(
-                f"unknown plant option(s) {unknown}; known: {', '.join(sorted(known))}"
-            )
+        kinds = name_kinds(self.controller)
+        check_names(sorted(self.plant), kinds, _PLANT, "plant option(s) {}", "the options are")
         return dataclasses.replace(base, **self.plant)
 
     def _initial_state(self, robot: Robot, reference: Reference) -> tuple[np.ndarray, np.ndarray]:
@@ -393,7 +398,9 @@ def _robot_spec(name: str, spec: Any) -> Any:
     """A robot spec as plain data: a RobotWrapper becomes a Robot (it does not pickle)."""
     if spec is None and name == "true_robot":
         return None
-    if isinstance(spec, (str, Path, Robot, pin.Model)):
+    if isinstance(spec, str):
+        return robot_name(spec)  # "UR5" → "ur5": one spelling in the metadata
+    if isinstance(spec, (Path, Robot, pin.Model)):
         return spec
     if is_robot_wrapper(spec):
         return load_robot(spec, lock=[])
@@ -429,11 +436,35 @@ def _vector(name: str, value: Any, n: int) -> np.ndarray:
     return arr
 
 
-def run(**kwargs: Any) -> Result:
-    """Shortcut: ``run(robot="panda", controller="baseline", k=40)`` = Scenario(...).run().
+def registry_name(controller: str) -> str:
+    """The key under which ``controller`` (any spelling :func:`controller_class` takes) is
+    registered: "CT-PD" → "ctpd"."""
+    from ptc_ndof.controllers import CONTROLLERS
 
-    ``progress`` and ``guard`` go to :meth:`Scenario.run`.
-    """
-    progress = kwargs.pop("progress", False)
-    guard = kwargs.pop("guard", DivergenceGuard())
-    return Scenario().with_params(**kwargs).run(progress=progress, guard=guard)
+    cls = controller_class(controller)
+    if CONTROLLERS.get(controller) is cls:
+        return controller
+    return next(key for key, registered in CONTROLLERS.items() if registered is cls)
+
+
+_PLANT = "a plant option (pass plant={...})"
+
+
+def name_kinds(controller: str) -> dict[str, list[str]]:
+    """Every keyword :func:`run` takes, by kind: scenario fields, plant options and the gains
+    of ``controller`` (the last key)."""
+    params = controller_class(controller).Params
+    return {
+        "a scenario field": [f.name for f in dataclasses.fields(Scenario)] + ["progress", "guard"],
+        _PLANT: [f.name for f in dataclasses.fields(PlantParams)],
+        f"a gain of {controller} ({params.__name__})": [f.name for f in dataclasses.fields(params)],
+    }
+
+
+def check_gains(controller: str, names: Iterable[str]) -> None:
+    """ParameterError for a name that is no parameter of ``controller``, saying what it may
+    have meant and whether that is a scenario field, a plant option or a gain."""
+    kinds = name_kinds(controller)
+    check_names(
+        names, kinds, list(kinds)[-1], f"parameter(s) {{}} for {controller}", "its gains are"
+    )

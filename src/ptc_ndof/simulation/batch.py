@@ -38,6 +38,7 @@ from ptc_ndof.simulation.result import Result
 from ptc_ndof.support import validation
 
 if TYPE_CHECKING:
+    from ptc_ndof.model.robot import Robot
     from ptc_ndof.simulation.world import World
 
 __all__ = ["KEEP", "BatchResult", "Lane", "simulate_batch"]
@@ -186,7 +187,9 @@ def simulate_batch(
         batch.extras.append({**_extras(out, b, status), "effort_limit": lane.plant.effort.copy()})
         if keep == "all":
             meta = result_meta(i) if result_meta is not None else {}
-            batch.results.append(_result(out, b, meta, status, log_every, t_end, world.dt))
+            batch.results.append(
+                _result(out, b, meta, status, log_every, t_end, world.dt, world.robot)
+            )
     return batch
 
 
@@ -252,6 +255,8 @@ def _summary(
     n = accj.shape[1]
     del sample_dt, lane
     values: dict[str, Any] = {
+        "ss_start": float(out.ss_start) if rows else math.nan,
+        "peak_torque_applied": float(acc[A.PEAK_APPLIED]) if rows else 0.0,
         "ss_rms": math.sqrt(acc[A.SS_SUM] / acc[A.SS_COUNT]) if acc[A.SS_COUNT] else math.nan,
         "ss_max": float(acc[A.SS_MAX]) if acc[A.SS_COUNT] else math.nan,
         "e_max_after_Tc": float(acc[A.AFTER_TC_MAX]) if acc[A.AFTER_TC_COUNT] else math.nan,
@@ -316,6 +321,7 @@ def _result(
     log_every: int,
     t_end: float,
     dt: float,
+    robot: Robot,
 ) -> Result:
     logs = out.logs
     rows = int(out.acc[b, bk.Acc.ROWS])
@@ -327,15 +333,17 @@ def _result(
     diag = {
         name: np.ascontiguousarray(logs["diag"][b, :rows, r]) for r, name in enumerate(DIAGNOSTICS)
     }
-    return Result(
+    return Result.from_logs(
         t=out.times[:rows].copy(),
-        q=logs["q"][b, :rows].copy(),
+        q_config=logs["q"][b, :rows].copy(),
         v=logs["v"][b, :rows].copy(),
         tau=logs["tau"][b, :rows].copy(),
+        tau_applied=logs["tau_applied"][b, :rows].copy(),
         q_ref=logs["q_ref"][:rows].copy(),
         v_ref=logs["v_ref"][:rows].copy(),
         J_hat=logs["J_hat"][b, :rows].copy(),
         step_time=logs["step_time"][b, :rows].copy(),
         meta=meta,
+        robot=robot,
         **diag,
     )

@@ -66,6 +66,7 @@ class LockstepOutcome:
     times: np.ndarray  # (R,) the logged rows' t
     window_row: int
     window_rows: int
+    ss_start: float
     bins: int
     steps_done: int
     interrupted: bool
@@ -195,6 +196,7 @@ class Lockstep:
         self.times = np.arange(0, self.steps, every) * dt
         t_last = float(self.times[-1])
         ss_start = SS_START if t_last >= SS_START else 0.5 * t_last
+        self.ss_start = float(ss_start)
         self.window_row = int(np.searchsorted(self.times, ss_start, side="left"))
         size = rows - self.window_row
         sample_dt = dt * every
@@ -233,6 +235,7 @@ class Lockstep:
                 "q": np.zeros((B, rows, self.nq)),
                 "v": np.zeros((B, rows, n)),
                 "tau": np.zeros((B, rows, n)),
+                "tau_applied": np.zeros((B, rows, n)),
                 "q_ref": np.zeros((rows, n)),
                 "v_ref": np.zeros((rows, n)),
                 "diag": np.zeros((B, rows, len(DIAGNOSTICS), n)),
@@ -268,9 +271,12 @@ class Lockstep:
                     self._control(k, tk, q_cfg[r], v_ref[r], a_ref[r])
                     control_time += perf() - tic
                     self._observe_and_force(k, tk, logged)
+                    elapsed = perf() - tic
                     if logged and self.keep_logs:
-                        self._log(k // self.log_every, q_ref[r], v_ref[r], perf() - tic)
+                        self._log(k // self.log_every, q_ref[r], v_ref[r], elapsed)
                     self._advance(k, tk)
+                    if logged and self.keep_logs:  # the torque the joints got this step
+                        self.logs["tau_applied"][:, k // self.log_every] = self.applied
                     if not self.imeta[:, bk.Meta.ACTIVE].any():
                         break
                 else:
@@ -289,6 +295,7 @@ class Lockstep:
             times=self.times,
             window_row=self.window_row,
             window_rows=self.window_rows,
+            ss_start=self.ss_start,
             bins=self.bins,
             steps_done=k + 1,
             interrupted=interrupted,
@@ -401,6 +408,7 @@ class Lockstep:
         )  # fmt: skip
         if self.compiled_plant:
             bk.plant_forces_all(t, self.v, self.tau, self.pw, self.applied, self.force, self.imeta)
+            bk.observe_applied(logged, self.applied, self.imeta, self.acc)
 
     def _advance(self, k: int, t: float) -> None:
         """The plant step of every running variant (the compiled Euler update of the
@@ -424,6 +432,8 @@ class Lockstep:
                 plant.step(self.tau[b], t)
                 self.q[b], self.v[b] = plant.q, plant.v
                 self.q_meas[b], self.v_meas[b] = plant.measured()
+                self.applied[b] = plant.tau_applied
+        bk.observe_applied(k % self.log_every == 0, self.applied, self.imeta, self.acc)
         bk.check_state(k, self.q, self.v, self.imeta, self.acc)
 
     def _log(self, row: int, q_ref: np.ndarray, v_ref: np.ndarray, elapsed: float) -> None:

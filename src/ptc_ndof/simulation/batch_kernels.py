@@ -105,6 +105,7 @@ class Acc(IntEnum):
     BAD_JOINT = 18
     BAD_VALUE = 19
     WELFORD_N = 20  # window samples in the Welford sums
+    PEAK_APPLIED = 21  # max |τ_applied| (the torque the joints received)
 
 
 class Joint(IntEnum):
@@ -414,6 +415,21 @@ def lockstep_mid(
         window_row, True,
     )  # fmt: skip
     plant_forces_all(t, v, tau, pw, applied, force, imeta)
+    observe_applied(logged, applied, imeta, acc)
+
+
+@njit(cache=True, error_model="numpy")
+def observe_applied(logged: bool, applied: np.ndarray, imeta: np.ndarray, acc: np.ndarray) -> None:
+    """peak |τ_applied| of the running variants on a logged row."""
+    if not logged:
+        return
+    for b in range(applied.shape[0]):
+        if imeta[b, Meta.ACTIVE] == 0:
+            continue
+        for i in range(applied.shape[1]):
+            x = abs(applied[b, i])
+            if x > acc[b, Acc.PEAK_APPLIED]:
+                acc[b, Acc.PEAK_APPLIED] = x
 
 
 @njit(cache=True, error_model="numpy")
