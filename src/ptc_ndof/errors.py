@@ -51,6 +51,11 @@ class ResourceLimitError(PtcError, MemoryError):
     than the limit the user can raise (``PTC_NDOF_MAX_MEMORY``, see :mod:`ptc_ndof.limits`)."""
 
 
+class TimeLimitError(PtcError, TimeoutError):
+    """A run inside a sweep, a tune or a benchmark took longer than its wall-clock limit
+    (:mod:`ptc_ndof.support.deadline`): usually a user callable that hangs or is very slow."""
+
+
 class PtcWarning(UserWarning):
     """Base class of every warning issued by ptc_ndof."""
 

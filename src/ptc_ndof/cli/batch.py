@@ -15,6 +15,7 @@ from ptc_ndof.cli.common import (
     scenario,
     scenario_args,
     split_names,
+    time_limit_arg,
 )
 from ptc_ndof.errors import PtcError
 from ptc_ndof.scenario import Scenario
@@ -74,6 +75,7 @@ def add_sweep(sub: Any) -> None:
         action="store_true",
         help="keep the rows already in --out (and its .partial.csv) and run only the missing ones",
     )
+    time_limit_arg(p)
     p.add_argument("--json", action="store_true", help="print the rows as one JSON array")
 
 
@@ -108,6 +110,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
             guard=guard(args),
             out=args.out,
             resume=args.resume,
+            time_limit=args.time_limit,
         )
     except KeyboardInterrupt:
         if args.out:
@@ -126,6 +129,11 @@ def cmd_sweep(args: argparse.Namespace) -> int:
         f"{len(table)} runs, {len(table.failed)} failed, {meta['elapsed']:.1f} s "
         f"({meta['backend']}, {meta['n_jobs']} jobs)"
     )
+    if meta.get("resumed") or meta.get("malformed"):
+        print(
+            f"{meta['resumed']} earlier rows kept, {meta['malformed']} malformed rows rerun",
+            file=sys.stderr,
+        )
     if args.out:
         print(f"saved {path}")
     return 0

@@ -212,6 +212,18 @@ def guard_args(p: argparse.ArgumentParser) -> None:
     )
 
 
+def time_limit_arg(p: argparse.ArgumentParser, what: str = "run") -> None:
+    """``--time-limit SECONDS``: the wall-clock limit of each run of a sweep, tune, benchmark."""
+    p.add_argument(
+        "--time-limit",
+        type=float,
+        default=None,
+        metavar="SECONDS",
+        help=f"wall-clock limit of each {what}: one still busy then (a hung --disturbance or "
+        "--reference) is a failed row naming it (default: $PTC_NDOF_RUN_TIME_LIMIT or 1800)",
+    )
+
+
 def max_memory_arg(p: argparse.ArgumentParser) -> None:
     """``--max-memory SIZE``: the memory limit (sets PTC_NDOF_MAX_MEMORY, see ptc_ndof.limits)."""
     p.add_argument(

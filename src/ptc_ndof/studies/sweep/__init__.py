@@ -71,16 +71,11 @@ from ptc_ndof.studies.sweep.grid import (
     parse_axes,
     parse_seeds,
 )
-from ptc_ndof.studies.sweep.journal import (
-    RowJournal,
-    check_table_path,
-    journal_path,
-    previous_rows,
-    row_key,
-    task_key,
-)
+from ptc_ndof.studies.sweep.journal import RowJournal, check_table_path, journal_path
+from ptc_ndof.studies.sweep.resume import earlier_rows
 from ptc_ndof.studies.sweep.table import TIMINGS, SweepTable
 from ptc_ndof.studies.sweep.worker import run_task
+from ptc_ndof.support.deadline import run_seconds
 
 __all__ = [
     "BACKENDS",
@@ -101,14 +96,15 @@ Progress = Callable[[int, int, dict[str, Any]], None]
 
 
 def _n_jobs(n_jobs: int | None) -> int:
+    """Workers: every core by default; more than the machine's cores are not started."""
     cores = os.cpu_count() or 1
-    if n_jobs is None or n_jobs == -1:
+    if n_jobs is None or (isinstance(n_jobs, int) and n_jobs == -1):
         return cores
     if isinstance(n_jobs, bool) or not isinstance(n_jobs, (int, np.integer)) or n_jobs < 1:
         raise ParameterError(
             f"n_jobs must be an integer ≥ 1 (or -1/None for all {cores} cores), got {n_jobs!r}"
         )
-    return int(n_jobs)
+    return min(int(n_jobs), cores)
 
 
 def sweep(
@@ -123,6 +119,7 @@ def sweep(
     guard: DivergenceGuard = DivergenceGuard(),
     out: str | Path | None = None,
     resume: bool = False,
+    time_limit: float | None = None,
 ) -> SweepTable:
     """Run ``base`` for every combination of ``grid`` and every seed; one row per run.
 
@@ -134,7 +131,7 @@ def sweep(
         seeds: Seeds (integers ≥ 0), innermost loop; each run gets ``Scenario.seed = seed``.
         backend: "processes" (joblib), "serial", "dask" or "ray".
         n_jobs: Parallel workers for "processes" and for a Dask/Ray cluster started by this
-            call (default: every core, ``os.cpu_count()``).
+            call (default, and at most: every core, ``os.cpu_count()``).
         client: Dask: a ``distributed.Client`` or a scheduler address (default: a LocalCluster
             of ``n_jobs`` single-threaded worker processes, closed on return). Ray: a cluster
             address (default: the running Ray, else a local one shut down on return).
@@ -149,14 +146,22 @@ def sweep(
             :mod:`~ptc_ndof.studies.sweep.journal`), so a Ctrl-C or a killed process keeps every
             finished row; at the end the table is written atomically and the journal removed.
         resume: Read the rows already in ``out`` and its journal and run only the missing
-            (grid values, seed) combinations (needs ``out``).
+            (grid values, seed) combinations (needs ``out``). Refused, before any run, when
+            the earlier rows sweep other keys or are not all runs of this grid
+            (:mod:`~ptc_ndof.studies.sweep.resume`); malformed earlier rows are rerun and
+            counted in ``meta["malformed"]``.
+        time_limit: s, wall-clock limit of each run (default
+            :func:`ptc_ndof.support.deadline.run_seconds`: 30 min or
+            ``PTC_NDOF_RUN_TIME_LIMIT``): a run still busy then is an "error" row naming
+            the function it was in (a hung disturbance or reference).
 
     Returns:
         The :class:`SweepTable`, rows in grid order whatever the completion order; with
         ``resume``, the earlier rows are included (``meta["resumed"]`` counts them).
 
     Raises:
-        ParameterError: Unknown grid key, empty axis, bad seeds or n_jobs; resume without out.
+        ParameterError: Unknown grid key, empty axis, bad seeds, n_jobs or time_limit; resume
+            without out, or from rows of another grid.
         OutputError: ``out`` cannot be written (a folder, a read-only place...).
         UnknownNameError: Unknown backend or controller name.
         MissingDependencyError: backend "dask" or "ray" without its extra installed.
@@ -168,15 +173,15 @@ def sweep(
     jobs = _n_jobs(n_jobs)
     seed_list = parse_seeds(seeds)
     axes = parse_axes(grid)
-    tasks = make_tasks(base, axes, seed_list, prepare, guard)
+    tasks = make_tasks(base, axes, seed_list, prepare, guard, run_seconds(time_limit))
     runner = get_backend(backend)  # imports the Dask/Ray extra: fails before any work
     if resume and out is None:
         raise ParameterError("resume=True needs out= (the table whose rows are kept)")
     if out is not None:
         check_table_path(out)
-    kept = _kept_rows(out, tasks, tuple(axes)) if resume and out is not None else []
-    done = {row_key(row, tuple(axes)) for row in kept}
-    todo = [task for task in tasks if task_key(task, tuple(axes)) not in done]
+    kept, bad = earlier_rows(out, tasks, tuple(axes)) if resume and out is not None else ([], 0)
+    done = {row["run"] for row in kept}
+    todo = [task for task in tasks if task.index not in done]
     start = time.perf_counter()
     with contextlib.ExitStack() as stack:
         journal = None if out is None else stack.enter_context(RowJournal(out, kept))
@@ -190,22 +195,12 @@ def sweep(
             "grid": axes,
             "seeds": seed_list,
             "resumed": len(kept),
+            "malformed": bad,
         }
         table = SweepTable(rows, tuple(axes), meta)
         if journal is not None:
             journal.finish(table)
     return table
-
-
-def _kept_rows(out: str | Path, tasks: list[Task], params: tuple[str, ...]) -> list[dict[str, Any]]:
-    """Earlier rows of ``out`` that match a task of this sweep (one per task, renumbered)."""
-    index = {task_key(task, params): task.index for task in tasks}
-    kept: dict[int, dict[str, Any]] = {}
-    for row in previous_rows(out):
-        run = index.get(row_key(row, params))
-        if run is not None and row.get("status") != "interrupted":
-            kept[run] = {**row, "run": run}
-    return list(kept.values())
 
 
 def _collect(

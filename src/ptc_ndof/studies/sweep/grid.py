@@ -5,8 +5,9 @@ from __future__ import annotations
 
 import dataclasses
 import itertools
+import os
 from collections.abc import Callable, Iterable, Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -42,7 +43,9 @@ class Task:
     """One run, shipped to a worker (plain data: pickles).
 
     The worker builds ``replace(base, **changes, seed=seed)``, so an impossible value (which
-    Scenario rejects at construction) fails that run only.
+    Scenario rejects at construction) fails that run only. ``time_limit`` (s, None: none)
+    bounds the run's wall-clock time; ``parent`` is the pid of the process that made the task
+    (a worker it started exits when it dies: :func:`ptc_ndof.support.deadline.watch_parent`).
     """
 
     index: int
@@ -53,6 +56,8 @@ class Task:
     seed: int
     prepare: Callable[[Scenario], Scenario] | None
     guard: DivergenceGuard
+    time_limit: float | None = None
+    parent: int = field(default_factory=os.getpid)
 
 
 def expand_grid(grid: Mapping[str, Any]) -> list[dict[str, Any]]:
@@ -149,9 +154,11 @@ def make_tasks(
     seeds: Iterable[int] = range(1),
     prepare: Callable[[Scenario], Scenario] | None = None,
     guard: DivergenceGuard = DivergenceGuard(),
+    time_limit: float | None = None,
 ) -> list[Task]:
     """The runs of a sweep, in order: combinations of the grid (see :func:`expand_grid`),
-    seeds innermost. Validates every key before anything runs."""
+    seeds innermost, each bounded by ``time_limit`` s. Validates every key before anything
+    runs."""
     if not isinstance(base, Scenario):
         raise ParameterError(f"base must be a Scenario, got {type(base).__name__}")
     if prepare is not None and not callable(prepare):
@@ -187,5 +194,7 @@ def make_tasks(
                 **ctrl,
             }
         for seed in seed_list:
-            tasks.append(Task(len(tasks), base, direct, plant, combo, seed, prepare, guard))
+            tasks.append(
+                Task(len(tasks), base, direct, plant, combo, seed, prepare, guard, time_limit)
+            )
     return tasks

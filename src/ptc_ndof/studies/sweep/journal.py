@@ -30,7 +30,9 @@ __all__ = [
     "check_table_path",
     "journal_path",
     "previous_rows",
+    "previous_tables",
     "read_csv_rows",
+    "read_csv_table",
     "row_key",
     "task_key",
 ]
@@ -85,16 +87,48 @@ def task_key(task: Task, params: Sequence[str]) -> tuple[Any, ...]:
 
 def read_csv_rows(path: Path) -> list[dict[str, Any]]:
     """The rows of a CSV table or journal; a truncated last line (a crash mid-write) is dropped."""
+    return read_csv_table(path)[1]
+
+
+def read_csv_table(path: Path) -> tuple[list[str], list[dict[str, Any]], int]:
+    """(header, rows, cut) of a CSV table or journal: ``cut`` counts the lines that do not
+    have the header's columns (a crash mid-write), which are left out of ``rows``."""
     with path.open(newline="", encoding="utf-8") as fh:
         lines = list(csv.reader(fh))
     if not lines:
-        return []
+        return [], [], 0
     header, body = lines[0], lines[1:]
-    return [
+    rows = [
         dict(zip(header, map(parse_cell, line), strict=True))
         for line in body
         if len(line) == len(header)
     ]
+    return header, rows, sum(len(line) != len(header) for line in body if line)
+
+
+def previous_tables(out: str | Path) -> list[tuple[Path, list[str], list[dict[str, Any]], int]]:
+    """(path, header, rows, cut) of ``out`` itself, then of its journal, for those that exist.
+
+    Raises:
+        ParameterError: a file that cannot be read (naming it, and how to start over).
+    """
+    out = Path(out)
+    found = []
+    for path in (out, journal_path(out)):
+        try:
+            if not path.is_file():
+                continue
+            if path.suffix == ".parquet":
+                rows = _read_parquet_rows(path)
+                found.append((path, list(rows[0]) if rows else [], rows, 0))
+            else:
+                found.append((path, *read_csv_table(path)))
+        except (OSError, UnicodeDecodeError, ValueError, csv.Error) as exc:
+            raise ParameterError(
+                f"cannot resume from {str(path)!r}: {type(exc).__name__}: {exc}"[:300]
+                + "; delete it (and its .partial.csv) or run without resume"
+            ) from exc
+    return found
 
 
 def _read_parquet_rows(path: Path) -> list[dict[str, Any]]:

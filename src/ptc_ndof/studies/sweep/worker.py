@@ -8,20 +8,37 @@ import time
 from collections.abc import Mapping
 from typing import Any
 
-from ptc_ndof.errors import PtcError, SimulationDiverged
+from ptc_ndof.errors import PtcError, SimulationDiverged, TimeLimitError
 from ptc_ndof.model.loading import load_robot
 from ptc_ndof.plant import PlantParams, default_plant_params
 from ptc_ndof.scenario import Scenario
 from ptc_ndof.simulation import metrics
 from ptc_ndof.studies.sweep.cells import plain
 from ptc_ndof.studies.sweep.grid import Task
+from ptc_ndof.support.deadline import time_limit, watch_parent
 
 __all__ = ["failed_row", "run_task"]
 
 
 def run_task(task: Task) -> dict[str, Any]:
-    """Run one task and return its row; never raises for a failing run."""
+    """Run one task and return its row; never raises for a failing run.
+
+    The run is bounded by ``task.time_limit``: a run (a user callable) still busy then is an
+    "error" row whose message names the function that was running.
+    """
+    watch_parent(task.parent)
     start = time.perf_counter()
+    try:
+        with time_limit(task.time_limit, f"run {task.index}"):
+            return _run(task, start)
+    except TimeLimitError as exc:  # raised again after the run's own handler caught it
+        row = failed_row(task, exc)
+        row.update(error=f"{type(exc).__name__}: {exc}", wall_time=time.perf_counter() - start)
+        return row
+
+
+def _run(task: Task, start: float) -> dict[str, Any]:
+    """The row of one task (:func:`run_task` without the time limit)."""
     row: dict[str, Any] = {
         "run": task.index,
         **task.values,
