@@ -65,7 +65,6 @@ from ptc_ndof.studies.sweep.backends import BACKENDS, get_backend
 from ptc_ndof.studies.sweep.grid import (
     CONTROLLER_PREFIX,
     PLANT_PREFIX,
-    Task,
     expand_grid,
     make_tasks,
     parse_axes,

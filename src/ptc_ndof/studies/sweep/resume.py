@@ -113,4 +113,3 @@ def earlier_rows(
                 " and resuming would drop them",
             )
     return list(kept.values()), bad
-
