@@ -142,7 +142,7 @@ def _text(t, q, v):
     [
         (_raises, r"_raises raised at t = 0 s: RuntimeError: sensor offline"),
         (_three, r"returned shape \(3,\) at t = 0 s; expected \(2,\)"),
-        (_text, r"returned 'strong' at t = 0 s; it must return 2 numbers"),
+        (_text, r"returned 'strong' at t = 0 s: text, not numbers; it must return 2 real"),
         (_nan_after_half, r"returned NaN/inf at t = 0.501 s"),
     ],
 )

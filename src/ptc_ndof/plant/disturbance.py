@@ -7,11 +7,14 @@ use only yours), on both engines:
     M(q) q'' + C(q, v) v + G(q) = τ_applied + d(t, v) + f(t, q, v)
 
 f sees the true state (not the measured one) in Pinocchio's layout: q (nq,) configuration,
-v (nv,) rad/s (m/s for prismatic joints). It is called at every integration stage (once a step
+v (nv,) rad/s (m/s for prismatic joints), as fresh copies: writing into them (``v[:] = 0``)
+cannot change the plant's state. It is called at every integration stage (once a step
 with Euler, four times with RK4, at t, t + dt/2, t + dt/2, t + dt). :class:`Disturbance`
-checks every call: an exception, a result that is not nv numbers, or NaN/inf raise
-:class:`~ptc_ndof.errors.DisturbanceError` naming the time; :meth:`Disturbance.check` is the
-same check at the initial state, run by the plant's reset so a broken f fails before step 0.
+checks every call: an exception, a result that is not nv real numbers (text, booleans, complex
+numbers, another shape), or NaN/inf raise :class:`~ptc_ndof.errors.DisturbanceError` naming
+the time, in one short line (a huge returned value is quoted in a few words);
+:meth:`Disturbance.check` is the same check at the initial state, run by the plant's reset so
+a broken f fails before step 0.
 """
 
 from __future__ import annotations
@@ -22,6 +25,7 @@ from typing import Any
 import numpy as np
 
 from ptc_ndof.errors import DisturbanceError
+from ptc_ndof.support.validation import real_array, short
 
 DisturbanceFn = Callable[[float, np.ndarray, np.ndarray], Any]
 
@@ -57,32 +61,32 @@ class Disturbance:
                 f"got {fn!r}"
             )
         self.fn, self.nv = fn, int(nv)
+        self.name = short(describe(fn), 120).strip("'")
 
     def __call__(self, t: float, q: np.ndarray, v: np.ndarray) -> np.ndarray:
-        """f(t, q, v) as a fresh (nv,) float array."""
+        """f(t, q, v) as a fresh (nv,) float array (f gets copies of q and v)."""
+        name = self.name
         try:
-            out = self.fn(t, q, v)
+            out = self.fn(t, np.array(q, dtype=float), np.array(v, dtype=float))
         except Exception as exc:
             raise DisturbanceError(
-                f"the disturbance {describe(self.fn)} raised at t = {t:.6g} s: "
-                f"{type(exc).__name__}: {exc}"
+                f"the disturbance {name} raised at t = {t:.6g} s: "
+                f"{type(exc).__name__}: {short(exc, 300)}"
             ) from exc
-        try:
-            arr = np.array(out, dtype=float)
-        except (TypeError, ValueError) as exc:
+        arr = real_array(out)
+        if isinstance(arr, str):
             raise DisturbanceError(
-                f"the disturbance {describe(self.fn)} returned {out!r} at t = {t:.6g} s; it "
-                f"must return {self.nv} numbers (N·m, one per joint velocity)"
-            ) from exc
+                f"the disturbance {name} returned {short(out)} at t = {t:.6g} s: {arr}; it "
+                f"must return {self.nv} real numbers (N·m, one per joint velocity)"
+            )
         if arr.shape != (self.nv,):
             raise DisturbanceError(
-                f"the disturbance {describe(self.fn)} returned shape {arr.shape} at "
+                f"the disturbance {name} returned shape {arr.shape} at "
                 f"t = {t:.6g} s; expected ({self.nv},): one generalised force (N·m) per joint"
             )
         if not np.isfinite(arr).all():
             raise DisturbanceError(
-                f"the disturbance {describe(self.fn)} returned NaN/inf at t = {t:.6g} s: "
-                f"{arr.tolist()}"
+                f"the disturbance {name} returned NaN/inf at t = {t:.6g} s: {short(arr.tolist())}"
             )
         return arr
 

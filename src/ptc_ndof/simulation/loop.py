@@ -26,6 +26,7 @@ from ptc_ndof.simulation.result import Result
 from ptc_ndof.support import validation
 from ptc_ndof.support.limits import MEMORY_ENV, format_bytes, require_memory
 from ptc_ndof.support.progress import progress_bar
+from ptc_ndof.support.validation import short
 
 
 @dataclass(frozen=True)
@@ -401,9 +402,11 @@ def _sample_reference(reference: Reference, t: np.ndarray) -> tuple[np.ndarray, 
     """reference.sample(t) as three float arrays; TrajectoryError if it raises or is malformed."""
     from ptc_ndof.errors import PtcError, TrajectoryError
 
+    grid = t.copy()
+    grid.flags.writeable = False  # the loop's own t is not the reference's to change
     try:
-        out = reference.sample(t)
-        q, v, a = (np.asarray(x, dtype=float) for x in out)
+        out = reference.sample(grid)
+        q, v, a = (_real(name, x) for name, x in zip(("q_ref", "v_ref", "a_ref"), out, strict=True))
     except PtcError:
         raise
     except MemoryError as exc:
@@ -418,10 +421,20 @@ def _sample_reference(reference: Reference, t: np.ndarray) -> tuple[np.ndarray, 
         ) from exc
     except Exception as exc:
         raise TrajectoryError(
-            f"the reference {type(reference).__name__}.sample raised {type(exc).__name__}: {exc};"
-            " it must return (q_ref, v_ref, a_ref), each of shape (len(t), n)"
+            f"the reference {type(reference).__name__}.sample raised {type(exc).__name__}: "
+            f"{short(exc, 300)}; it must return (q_ref, v_ref, a_ref), each of shape (len(t), n)"
         ) from exc
     return q, v, a
+
+
+def _real(name: str, value: Any) -> np.ndarray:
+    """A fresh float array of the reference's ``name``, or TrajectoryError."""
+    from ptc_ndof.errors import TrajectoryError
+
+    arr = validation.real_array(value)
+    if isinstance(arr, str):
+        raise TrajectoryError(f"reference {name} is {short(value)}: {arr}")
+    return arr
 
 
 def _check_reference(

@@ -27,7 +27,7 @@ import pinocchio as pin
 
 from ptc_ndof.errors import ParameterError, ShapeError, TrajectoryError, UnknownNameError
 from ptc_ndof.model.robot import Robot
-from ptc_ndof.support.validation import positive_scalar
+from ptc_ndof.support.validation import positive_scalar, real_array, short
 
 RefTriple = tuple[np.ndarray, np.ndarray, np.ndarray]
 
@@ -113,30 +113,37 @@ class FunctionReference(Reference):
         return out[0], out[1], out[2]
 
     def _one(self, t: float) -> np.ndarray:
+        name = _name(self.fn)
         try:
             values = self.fn(t)
         except (Exception, SystemExit) as exc:  # user code: sys.exit() would end the CLI
             what = (
-                f"called sys.exit({exc.code!r}) at t = {t:.6g} s; a reference must return "
+                f"called sys.exit({short(exc.code)}) at t = {t:.6g} s; a reference must return "
                 "(q_ref, v_ref, a_ref), not exit"
                 if isinstance(exc, SystemExit)
-                else f"raised at t = {t:.6g} s: {type(exc).__name__}: {exc}"
+                else f"raised at t = {t:.6g} s: {type(exc).__name__}: {short(exc, 300)}"
             )
-            raise TrajectoryError(f"the reference callable {what}") from exc
-        try:
-            arr = np.asarray(values, dtype=float)
-        except (TypeError, ValueError) as exc:
+            raise TrajectoryError(f"the reference callable {what}{name}") from exc
+        arr = real_array(values)
+        if isinstance(arr, str):
             raise TrajectoryError(
-                f"the reference callable must return (q_ref, v_ref, a_ref) arrays, got {values!r}"
-            ) from exc
+                f"the reference callable must return (q_ref, v_ref, a_ref) arrays of "
+                f"real numbers, got {short(values)} at t = {t:.6g} s: {arr}{name}"
+            )
         if arr.shape != (3, self.n):
             raise TrajectoryError(
                 f"the reference callable returned shape {arr.shape} at t = {t:.6g} s; "
-                f"expected three arrays of length {self.n} (q_ref, v_ref, a_ref)"
+                f"expected three arrays of length {self.n} (q_ref, v_ref, a_ref){name}"
             )
         if not np.all(np.isfinite(arr)):
-            raise TrajectoryError(f"the reference callable returned NaN/inf at t = {t:.6g} s")
+            raise TrajectoryError(f"the reference callable returned NaN/inf at t = {t:.6g} s{name}")
         return arr
+
+
+def _name(fn: Any) -> str:
+    """' (callable spiral)', naming the user's function in a message ('' for an object)."""
+    name = getattr(fn, "__qualname__", None)
+    return f" (callable {short(name, 60)[1:-1]})" if isinstance(name, str) and name else ""
 
 
 REFERENCES = ("sine", "high-frequency", "step", "min-jerk")

@@ -51,6 +51,39 @@ def per_joint(
     return arr
 
 
+def short(value: Any, limit: int = 80) -> str:
+    """``repr(value)`` (``str`` for an exception) cut to ``limit`` characters, on one line:
+    what an error message quotes of a user's value (a 5 MB string stays a few words)."""
+    try:
+        text = str(value) if isinstance(value, BaseException) else repr(value)
+    except Exception as exc:  # a user object whose repr raises
+        text = f"<{type(value).__name__} whose repr raised {type(exc).__name__}>"
+    text = " ".join(text[: 4 * limit].split())
+    return text if len(text) <= limit else text[: limit - 1] + "…"
+
+
+def real_array(value: Any) -> np.ndarray | str:
+    """``value`` as a fresh float array, or the reason it is none: text, booleans, complex
+    numbers and objects are not real numbers (numpy would parse "9.9", read True as 1.0 and
+    drop an imaginary part)."""
+    try:
+        raw = np.asarray(value)
+    except Exception as exc:  # ragged nesting, a user object whose __array__ raises
+        return f"not an array of numbers ({type(exc).__name__}: {short(exc)})"
+    if raw.dtype.kind == "c":
+        return "complex numbers (the imaginary part would be dropped)"
+    if raw.dtype.kind == "b" or has_bool(value):
+        return "booleans, not numbers"
+    if raw.dtype.kind not in "fiu":
+        if raw.dtype.kind in "SU" or has_text(value):
+            return "text, not numbers"
+        try:
+            raw = raw.astype(float)
+        except (TypeError, ValueError):
+            return "not numbers"
+    return np.array(raw, dtype=float)
+
+
 def finite_or_none(value: Any) -> float | None:
     """``value`` as a finite float, or None when it is text, a bool, non-numeric or not finite."""
     if isinstance(value, (str, bytes, bool, np.bool_)):
