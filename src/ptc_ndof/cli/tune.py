@@ -7,7 +7,8 @@ import json
 import sys
 from typing import Any
 
-from ptc_ndof.cli.common import fmt, scenario, scenario_args
+from ptc_ndof.cli.common import fmt, scenario, scenario_args, time_limit_arg
+from ptc_ndof.errors import OutputError, PtcError
 
 
 def add_tune(sub: Any) -> None:
@@ -45,8 +46,15 @@ def add_tune(sub: Any) -> None:
         "--out",
         default=None,
         metavar="DIR",
-        help="write trials.csv, convergence.png and tune.json into DIR",
+        help="write trials.csv, convergence.png and tune.json into DIR (all or nothing); "
+        "finished trials go to DIR.partial.jsonl as they come back, so Ctrl-C keeps them",
     )
+    p.add_argument(
+        "--resume",
+        action="store_true",
+        help="replay the trials of --out's journal and run only the missing ones",
+    )
+    time_limit_arg(p, "trial")
 
 
 def cmd_tune(args: argparse.Namespace) -> int:
@@ -66,25 +74,59 @@ def cmd_tune(args: argparse.Namespace) -> int:
         if not args.quiet and not args.json:
             print(f"  {done}/{total} trials, best objective {fmt(best)}", file=sys.stderr)
 
-    found = tune(
-        scn,
-        trials=args.trials,
-        objective=args.objective,
-        backend=args.backend,
-        seed=args.tune_seed,
-        fixed=fixed,
-        n_jobs=args.n_jobs,
-        guard=trial_guard,
-        progress=report,
-    )
-    written = found.save(args.out) if args.out else []
-    if args.json:
-        print(json.dumps(found.to_dict()))
-        return 0
-    _print(found, scn)
-    if written:
+    if args.resume and not args.out:
+        raise PtcError("--resume needs --out (the folder whose journal is replayed)")
+    try:
+        found = tune(
+            scn,
+            trials=args.trials,
+            objective=args.objective,
+            backend=args.backend,
+            seed=args.tune_seed,
+            fixed=fixed,
+            n_jobs=args.n_jobs,
+            guard=trial_guard,
+            progress=report,
+            out=args.out,
+            resume=args.resume,
+            time_limit=args.time_limit,
+        )
+    except OutputError as exc:  # the trials ran: show them before the error
+        if getattr(exc, "result", None) is not None:
+            _show(exc.result, scn, args.json)  # type: ignore[attr-defined]
+        raise
+    _show(found, scn, args.json)
+    if found.meta["status"] == "interrupted":
+        _report_interrupted(found, args.out)
+        return 130
+    written = found.meta.get("written") or []
+    if written and not args.json:
         print(f"wrote {', '.join(str(p) for p in written)}")
     return 0
+
+
+def _show(found: Any, scn: Any, as_json: bool) -> None:
+    if as_json:
+        print(json.dumps(found.to_dict()))
+    else:
+        _print(found, scn)
+
+
+def _report_interrupted(found: Any, out: str | None) -> None:
+    from ptc_ndof.studies.tune import journal_path
+
+    meta = found.meta
+    kept = (
+        f"{meta['trials_done']} finished trials kept in {journal_path(out)}; rerun with "
+        "--resume to go on"
+        if out
+        else "give --out DIR to keep the trials of an interrupted tune"
+    )
+    print(
+        f"ptc-ndof: tune interrupted after {meta['trials_done']} of {meta['trials']} trials "
+        f"(the best so far is above); {kept}",
+        file=sys.stderr,
+    )
 
 
 def _resolved(names: list[str], scn: Any) -> dict[str, Any]:
@@ -99,8 +141,13 @@ def _print(found: Any, scn: Any) -> None:
     from ptc_ndof.studies.tune import JSON_METRICS
 
     meta = found.meta
+    done = (
+        f"{meta['trials']} trials"
+        if meta.get("status") != "interrupted"
+        else f"{meta['trials_done']} of {meta['trials']} trials (interrupted)"
+    )
     print(
-        f"{scn.robot} · {scn.controller} · {scn.duration:g} s · {meta['trials']} trials on "
+        f"{scn.robot} · {scn.controller} · {scn.duration:g} s · {done} on "
         f"{meta['backend']} ({meta['n_jobs']} jobs) in {meta['wall_time']:.1f} s · "
         f"{meta['pruned']} pruned · best: {found.source}"
     )

@@ -255,6 +255,8 @@ class _Tuned:
         # serial inside the cell's worker (the matrix is what runs in parallel), one trial per
         # batch: the same result on every backend and machine
         found = tuner.tune(scenario, trials=self.trials, seed=self.seed, backend="serial", n_jobs=1)
+        if found.meta["status"] == "interrupted":
+            raise KeyboardInterrupt
         params = dict(found.params)
         return dataclasses.replace(
             scenario, controller_params={**params, **scenario.controller_params}

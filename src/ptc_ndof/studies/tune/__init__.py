@@ -17,13 +17,21 @@ defaults' run (the scenario as given) is the yardstick of the objective
 (:mod:`~ptc_ndof.studies.tune.objective`) and the fallback: the result is never worse than the
 defaults on the objective. The first trial is :func:`ptc_ndof.suggest_gains` of the scenario
 (for reaching-law controllers), the search space is :mod:`~ptc_ndof.studies.tune.space`.
+
+Nothing is lost and nothing is unbounded: the seed, ``n_jobs``, the memory of the trials, the
+space, the fixed values and the objective are checked before the first trial
+(:mod:`~ptc_ndof.studies.tune.checks`); with ``out=`` every finished trial is journaled as it
+comes back and ``resume=True`` replays the journal to the same result
+(:mod:`~ptc_ndof.studies.tune.journal`); the folder is written all or nothing
+(:mod:`~ptc_ndof.studies.tune.output`); each trial runs under a wall-clock limit. A Ctrl-C
+returns the best so far (``meta["status"] == "interrupted"``).
 """
 
 from __future__ import annotations
 
+import contextlib
 import json
 import math
-import os
 import time
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
@@ -34,19 +42,33 @@ import numpy as np
 
 from ptc_ndof.design.feasibility import precheck, warn_if_infeasible
 from ptc_ndof.design.guards import designed_start, sampled_loop_guards
-from ptc_ndof.errors import MissingDependencyError, ParameterError
+from ptc_ndof.errors import MissingDependencyError, OutputError, ParameterError
 from ptc_ndof.simulation.loop import DivergenceGuard
-from ptc_ndof.studies.tune.objective import OBJECTIVES, evaluate, objective_function, window_start
+from ptc_ndof.studies.tune import checks
+from ptc_ndof.studies.tune.journal import TuneJournal, fingerprint, journal_path
+from ptc_ndof.studies.tune.objective import OBJECTIVES, objective_function, window_start
+from ptc_ndof.studies.tune.output import check_out, write_folder
 from ptc_ndof.studies.tune.runner import BACKENDS, check_backend, executor
 from ptc_ndof.studies.tune.space import SPACES, Range, search_space
+from ptc_ndof.studies.tune.trials import TrialLoop
 from ptc_ndof.support import validation
+from ptc_ndof.support.deadline import run_seconds
 
 if TYPE_CHECKING:
     from ptc_ndof.controllers import Controller
     from ptc_ndof.scenario import Built, Scenario
     from ptc_ndof.simulation.world import World
 
-__all__ = ["BACKENDS", "OBJECTIVES", "SPACES", "TUNING_GUARD", "Range", "TuneResult", "tune"]
+__all__ = [
+    "BACKENDS",
+    "OBJECTIVES",
+    "SPACES",
+    "TUNING_GUARD",
+    "Range",
+    "TuneResult",
+    "journal_path",
+    "tune",
+]
 
 TUNING_GUARD = DivergenceGuard(max_velocity=100.0, max_error=20.0, check_every=50)
 """Divergence bounds of a trial: tighter than a plain run's, so a bad trial stops early."""
@@ -80,8 +102,10 @@ class TuneResult:
             :class:`~ptc_ndof.studies.sweep.SweepTable`); ``best`` is the running best objective.
         scenario: The scenario with ``params`` applied.
         space: The searched ranges.
-        meta: Backend, n_jobs, seed, trials, objective name, wall time (s), pruned count, and
-            ``feasible`` (the pre-run check of :mod:`ptc_ndof.feasibility`; None if unchecked).
+        meta: Backend, n_jobs, seed, trials, objective name, wall time (s), pruned count,
+            ``feasible`` (the pre-run check of :mod:`ptc_ndof.feasibility`; None if unchecked),
+            ``status`` ("complete", or "interrupted": the best of ``trials_done`` trials),
+            ``resumed`` (trials read from the journal) and ``written`` (the files of ``out``).
     """
 
     params: dict[str, Any]
@@ -109,18 +133,24 @@ class TuneResult:
         }
 
     def save(self, out: str | Path) -> list[Path]:
-        """Write ``trials.csv``, ``convergence.png`` and ``tune.json`` into ``out`` (each
-        atomically: a temporary file in the same folder, then ``os.replace``)."""
-        from ptc_ndof.studies.tune.plot import plot_convergence
-        from ptc_ndof.support.atomic import write_text
+        """Write ``trials.csv``, ``convergence.png`` and ``tune.json`` into the folder ``out``,
+        all or nothing (:mod:`~ptc_ndof.studies.tune.output`); returns their paths.
 
-        out = Path(out)
-        out.mkdir(parents=True, exist_ok=True)
+        Raises:
+            OutputError: ``out`` is a file, holds other files, or cannot be written.
+        """
+        from ptc_ndof.studies.tune.plot import plot_convergence
+
         table = self.meta["_rows"]
-        paths = [table.to_csv(out / "trials.csv"), out / "convergence.png", out / "tune.json"]
-        plot_convergence(self, paths[1])
-        write_text(paths[2], json.dumps(self.to_dict(), indent=2) + "\n", kind="JSON")
-        return paths
+        text = json.dumps(self.to_dict(), indent=2) + "\n"
+        return write_folder(
+            out,
+            {
+                "trials.csv": table.to_csv,
+                "convergence.png": lambda path: plot_convergence(self, path),
+                "tune.json": lambda path: path.write_text(text, encoding="utf-8"),
+            },
+        )
 
 
 def _plain(value: Any) -> Any:
@@ -178,6 +208,9 @@ def tune(
     client: Any = None,
     guard: DivergenceGuard = TUNING_GUARD,
     progress: Callable[[int, int, float], None] | None = None,
+    out: str | Path | None = None,
+    resume: bool = False,
+    time_limit: float | None = None,
 ) -> TuneResult:
     """Search the controller's gains of ``scenario`` in closed-loop simulation.
 
@@ -187,124 +220,172 @@ def tune(
             duration past Tc.
         trials: Number of optimiser trials (the defaults' run comes on top).
         objective: "balanced" (default), "tracking" or f(m, m0) -> float
-            (:mod:`~ptc_ndof.studies.tune.objective`).
+            (:mod:`~ptc_ndof.studies.tune.objective`), checked on the defaults' run before
+            the first trial.
         backend: "processes" (joblib), "serial", "dask" or "ray".
-        seed: Seed of the TPE sampler (same seed and n_jobs: same result on every backend).
-        space: {name: (low, high[, log])} ranges overriding or extending the class's space.
+        seed: Seed of the TPE sampler, in [0, 2**32 - 1] (same seed and n_jobs: same result
+            on every backend).
+        space: {name: (low, high[, log])} ranges overriding or extending the class's space
+            (gains only: not dt or Tc, the simulation's timing).
         fixed: {name: value} applied to every trial and not searched.
-        n_jobs: Trials per batch, and workers (default: ``os.cpu_count()``).
+        n_jobs: Trials per batch (at most 1024; default: ``os.cpu_count()``), run on at most
+            as many workers as the machine has cores.
         client: Dask client / address or Ray address (dask and ray backends).
         guard: Divergence bounds of each trial (default :data:`TUNING_GUARD`).
         progress: Called as progress(done, total, best) after each batch.
+        out: Folder to write ``trials.csv``, ``convergence.png`` and ``tune.json`` into when
+            the tune is complete (all or nothing), checked before the first trial; while it
+            runs every finished trial is journaled beside it (``<out>.partial.jsonl``).
+        resume: Replay the trials of ``out``'s journal instead of running them again (needs
+            ``out``; the settings must be the same).
+        time_limit: s, wall-clock limit of each trial (default
+            :func:`ptc_ndof.support.deadline.run_seconds`): a trial still busy then is pruned
+            with an error naming the function it was in.
 
     Returns:
-        A :class:`TuneResult`.
+        A :class:`TuneResult`. After a Ctrl-C (once the defaults have run) the best of the
+        trials done so far, with ``meta["status"] == "interrupted"``; ``out`` is then not
+        written, its journal keeps the trials.
 
     Raises:
-        ParameterError: bad trials, seed, n_jobs, space or fixed names.
+        ParameterError: bad trials, seed, n_jobs, space, fixed names or values, objective
+            (on the defaults), time_limit; resume without out or from another tune's journal.
+        OutputError: ``out`` is a file, holds other files, cannot be written, or another
+            tune writes it; raised after the trials, the error has the result in ``.result``
+            (the journal is kept).
+        ResourceLimitError: the trials would not fit in the memory limit.
         UnknownNameError: unknown backend or objective.
         MissingDependencyError: Optuna (or the backend's extra) is not installed.
     """
-    validation.integer("trials", trials, 1)
-    validation.seed(seed)
-    check_backend(backend, client)
-    jobs = (os.cpu_count() or 1) if n_jobs is None else validation.integer("n_jobs", n_jobs, 1)
-    score = objective_function(objective)
+    setup = _Setup.check(scenario, trials, objective, backend, seed, space, fixed, n_jobs, client)
+    seconds = run_seconds(time_limit)
+    if resume and out is None:
+        raise ParameterError("resume=True needs out= (the folder whose journal is replayed)")
+    if out is not None:
+        check_out(out)
     optuna = _optuna()
-    fixed = dict(fixed or {})
     start = time.perf_counter()
     built = scenario.build()
     world = built.world
-    report = precheck(world.plant, world.reference, world.duration)  # once, not per trial
-    if report is not None:
-        warn_if_infeasible(report, stacklevel=2)
-    ranges = search_space(built.controller, scenario, dict(space or {}), fixed)
+    ranges = search_space(built.controller, scenario, setup.space, setup.fixed)
     guards = sampled_loop_guards(
-        world, built.controller, set(scenario.controller_params) | set(fixed)
+        world, built.controller, set(scenario.controller_params) | set(setup.fixed)
     )
     t_start = window_start(scenario)
     sampler = optuna.samplers.TPESampler(
-        seed=int(seed), n_startup_trials=min(10, max(4, trials // 3))
+        seed=setup.seed, n_startup_trials=min(10, max(4, trials // 3))
     )
     study = optuna.create_study(direction="minimize", sampler=sampler)
-    first = _first_trial(world, built.controller, ranges, dict(space or {}))
+    first = _first_trial(world, built.controller, ranges, setup.space)
+    checks.check_params(built, ranges, {**guards, **setup.fixed}, setup.fixed)
+    report = precheck(world.plant, world.reference, world.duration)  # once, not per trial
+    if report is not None:
+        warn_if_infeasible(report, stacklevel=2)
     if first:
         study.enqueue_trial(first)
-    rows: list[dict[str, Any]] = []
-    m0: dict[str, Any] = {}
-    with executor(backend, jobs, client) as run:
-        while len(rows) < trials:
-            asked = [study.ask() for _ in range(min(jobs, trials - len(rows)))]
-            values = [
-                {
-                    name: t.suggest_float(name, r.low, r.high, log=r.log)
-                    for name, r in ranges.items()
-                }
-                for t in asked
-            ]
-            batch = [(scenario.with_params(**guards, **fixed, **v), guard, t_start) for v in values]
-            if not m0:  # the defaults' run joins the first batch
-                batch.append((scenario, guard, t_start))
-            results = run(evaluate, batch)
-            if not m0:
-                m0 = results.pop()
-            for trial, v, m in zip(asked, values, results, strict=True):
-                rows.append(_tell(study, trial, v, m, m0, score, optuna, rows))
-            if progress is not None:
-                progress(len(rows), trials, rows[-1]["best"])
-    found = _result(
-        scenario,
-        built,
-        ranges,
-        guards,
-        fixed,
-        rows,
-        m0,
-        score,
-        {
-            "backend": backend,
-            "n_jobs": jobs,
-            "seed": int(seed),
-            "trials": trials,
-            "objective": objective if isinstance(objective, str) else "callable",
-            "window_start": t_start,
-            "guards": guards,
-            "feasible": None if report is None else report.feasible,
-        },
-    )
-    found.meta["wall_time"] = time.perf_counter() - start
+    loop = TrialLoop(setup, study, ranges, {**guards, **setup.fixed}, guard, t_start, progress)
+    with contextlib.ExitStack() as stack:
+        journal = None
+        if out is not None:
+            journal = stack.enter_context(TuneJournal(out, setup.settings(guard), resume))
+        run = stack.enter_context(executor(backend, setup.workers, client, seconds))
+        loop.run(run, journal, optuna)
+        found = _result(
+            scenario,
+            built,
+            ranges,
+            guards,
+            setup.fixed,
+            loop.rows,
+            loop.m0,
+            loop.default_objective,
+            setup.score,
+            {
+                "backend": backend,
+                "n_jobs": setup.batch,
+                "seed": setup.seed,
+                "trials": trials,
+                "objective": objective if isinstance(objective, str) else "callable",
+                "window_start": t_start,
+                "guards": guards,
+                "feasible": None if report is None else report.feasible,
+                "status": "interrupted" if loop.interrupted else "complete",
+                "trials_done": len(loop.rows),
+                "resumed": loop.resumed,
+            },
+        )
+        found.meta["wall_time"] = time.perf_counter() - start
+        if journal is not None and out is not None and not loop.interrupted:
+            _finish(found, out, journal)
     return found
 
 
-def _tell(
-    study: Any,
-    trial: Any,
-    values: dict[str, float],
-    m: dict[str, Any],
-    m0: dict[str, Any],
-    score: Callable[..., float],
-    optuna: Any,
-    rows: list[dict[str, Any]],
-) -> dict[str, Any]:
-    """Tell one trial's outcome (complete, or pruned if it failed) and return its row."""
-    value = math.nan
-    if m["status"] == "complete":
-        try:
-            value = float(score(m, m0))
-        except Exception as exc:  # a user objective that raises prunes the trial
-            m = {**m, "status": "error", "error": f"objective: {type(exc).__name__}: {exc}"}
-    if math.isfinite(value):
-        study.tell(trial, value)
-    else:
-        t_end = m.get("t_end", math.nan)
-        trial.report(1e12, step=int(t_end * 1e3) if math.isfinite(t_end) else 0)
-        study.tell(trial, state=optuna.trial.TrialState.PRUNED)
-        m = {**m, "status": m["status"] if m["status"] != "complete" else "pruned"}
-    best = min(
-        [r["objective"] for r in rows if math.isfinite(r["objective"])] + [value],
-        key=lambda x: x if math.isfinite(x) else math.inf,
-    )
-    return {"trial": trial.number, **values, "objective": value, "best": best, **m}
+def _finish(found: TuneResult, out: str | Path, journal: TuneJournal) -> None:
+    """Write the folder (the journal goes only once it is written); an OutputError carries
+    the result in ``.result``."""
+    try:
+        found.meta["written"] = found.save(out)
+    except OutputError as exc:
+        exc.result = found  # type: ignore[attr-defined]
+        raise OutputError(
+            f"{exc}; the trials are kept in {journal.path.name}: rerun with resume "
+            "(--resume) to write the folder without running them again"
+        ) from exc
+    journal.remove()
+
+
+@dataclass
+class _Setup:
+    """The checked arguments of :func:`tune`."""
+
+    seed: int
+    batch: int
+    workers: int
+    score: Callable[..., Any]
+    objective: Any
+    space: dict[str, Any]
+    fixed: dict[str, Any]
+    scenario: Any
+    trials: int
+
+    @classmethod
+    def check(
+        cls,
+        scenario: Any,
+        trials: Any,
+        objective: Any,
+        backend: str,
+        seed: Any,
+        space: Any,
+        fixed: Any,
+        n_jobs: Any,
+        client: Any,
+    ) -> _Setup:
+        trials = validation.integer("trials", trials, 1)
+        seed = checks.seed(seed)
+        check_backend(backend, client)
+        batch, workers = checks.jobs(n_jobs, trials)
+        checks.trial_memory(trials)
+        score = objective_function(objective)
+        for name, value in (("space", space), ("fixed", fixed)):
+            if value is not None and not isinstance(value, Mapping):
+                raise ParameterError(f"{name} must be a dict of name: value, got {value!r:.80}")
+        space, fixed = dict(space or {}), dict(fixed or {})
+        checks.no_timing(checks.scenario_fields(), space, fixed)
+        return cls(seed, batch, workers, score, objective, space, fixed, scenario, trials)
+
+    def settings(self, guard: DivergenceGuard) -> dict[str, Any]:
+        """What a resumed tune must share with the journal's."""
+        return {
+            "scenario": fingerprint(self.scenario),
+            "seed": self.seed,
+            "n_jobs": self.batch,
+            "objective": fingerprint(self.objective),
+            "space": fingerprint(self.space),
+            "fixed": fingerprint(self.fixed),
+            "guard": fingerprint(guard),
+            "trials": self.trials,
+        }
 
 
 def _result(
@@ -315,12 +396,12 @@ def _result(
     fixed: dict[str, Any],
     rows: list[dict[str, Any]],
     m0: dict[str, Any],
+    default_objective: float,
     score: Callable[..., float],
     meta: dict[str, Any],
 ) -> TuneResult:
     from ptc_ndof.studies.sweep.table import SweepTable
 
-    default_objective = float(score(m0, m0)) if m0.get("status") == "complete" else math.inf
     good = [r for r in rows if math.isfinite(r["objective"])]
     best = min(good, key=lambda r: r["objective"]) if good else None
     if best is not None and best["objective"] <= default_objective:

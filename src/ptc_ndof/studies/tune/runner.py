@@ -4,15 +4,30 @@
 ``distributed`` client, an address, or a LocalCluster started for the whole tuning) and "ray".
 The tuner asks the optimiser for a batch of ``n_jobs`` trials, runs the batch here, and tells
 the results back in trial order, so the backend changes the wall time, never the result.
+
+Every trial runs under the per-run wall-clock limit (:mod:`ptc_ndof.support.deadline`), in a
+worker that exits when the tuning process dies. A worker that dies (a segfault, ``os._exit``,
+the out-of-memory killer) fails its batch's pool: the trials of that batch are run again one
+at a time, and the one whose worker dies again comes back as an "error" trial naming the cause.
 """
 
 from __future__ import annotations
 
 import contextlib
+import math
+import os
+import time
 from collections.abc import Callable, Iterator
+from dataclasses import dataclass, field
 from typing import Any
 
-from ptc_ndof.errors import MissingDependencyError, ParameterError, UnknownNameError
+from ptc_ndof.errors import (
+    MissingDependencyError,
+    ParameterError,
+    TimeLimitError,
+    UnknownNameError,
+)
+from ptc_ndof.support.deadline import time_limit, watch_parent
 
 __all__ = ["BACKENDS", "check_backend", "executor"]
 
@@ -30,29 +45,99 @@ def check_backend(backend: str, client: Any) -> None:
         raise ParameterError(f"client is only used by the dask and ray backends, not {backend!r}")
 
 
+@dataclass(frozen=True)
+class Limited:
+    """``fn(job)`` under a wall-clock limit, in a worker that watches its parent (picklable).
+
+    A :class:`~ptc_ndof.errors.TimeLimitError` that ``fn`` did not turn into its own row
+    becomes an "error" row.
+    """
+
+    fn: Callable[[Any], dict]
+    seconds: float | None
+    parent: int = field(default_factory=os.getpid)
+
+    def __call__(self, job: Any) -> dict:
+        watch_parent(self.parent)
+        start = time.perf_counter()
+        try:
+            with time_limit(self.seconds, "the trial"):
+                return self.fn(job)
+        except TimeLimitError as exc:
+            return failed(f"{type(exc).__name__}: {exc}", time.perf_counter() - start)
+
+
+def failed(error: str, wall_time: float = math.nan) -> dict[str, Any]:
+    """The row of a trial that returned no metrics."""
+    return {"status": "error", "error": error, "t_end": math.nan, "wall_time": wall_time}
+
+
 @contextlib.contextmanager
-def executor(backend: str, n_jobs: int, client: Any = None) -> Iterator[Map]:
+def executor(
+    backend: str, n_jobs: int, client: Any = None, seconds: float | None = None
+) -> Iterator[Map]:
     """A ``map`` on ``backend`` for the duration of the block (clusters it started are
-    closed on exit)."""
+    closed on exit); each job runs under the wall-clock limit ``seconds``."""
     check_backend(backend, client)
     if backend == "serial":
-        yield lambda fn, jobs: [fn(job) for job in jobs]
+        yield lambda fn, jobs: [Limited(fn, seconds)(job) for job in jobs]
     elif backend in ("processes", "joblib"):
-        from joblib import Parallel, delayed
-
-        with Parallel(n_jobs=n_jobs, batch_size=1) as parallel:
-            yield lambda fn, jobs: list(parallel(delayed(fn)(job) for job in jobs))
+        yield lambda fn, jobs: _processes(Limited(fn, seconds), jobs, n_jobs)
     elif backend == "dask":
         with _dask(n_jobs, client) as dask_client:
-            yield lambda fn, jobs: list(dask_client.gather(dask_client.map(fn, jobs, pure=False)))
+            yield lambda fn, jobs: list(
+                dask_client.gather(dask_client.map(Limited(fn, seconds), jobs, pure=False))
+            )
     else:
         with _ray(n_jobs, client) as ray:
 
             def ray_map(fn: Callable[[Any], dict], jobs: list[Any]) -> list[dict]:
-                remote = ray.remote(num_cpus=1)(fn)
+                remote = ray.remote(num_cpus=1)(Limited(fn, seconds))
                 return list(ray.get([remote.remote(job) for job in jobs]))
 
             yield ray_map
+
+
+def _processes(fn: Limited, jobs: list[Any], n_jobs: int) -> list[dict]:
+    """``[fn(job) for job in jobs]`` on joblib's loky pool; a dead worker's jobs are run
+    again alone, and one that kills its worker again is an "error" row."""
+    from concurrent.futures import wait
+    from concurrent.futures.process import BrokenProcessPool
+
+    from joblib.executor import get_memmapping_executor
+
+    pool = get_memmapping_executor(n_jobs)
+    futures = [pool.submit(fn, job) for job in jobs]
+    try:
+        wait(futures)
+    except BaseException:  # Ctrl-C: leave no worker running
+        for future in futures:
+            future.cancel()
+        pool.shutdown(wait=False, kill_workers=True)
+        raise
+    out: list[dict] = []
+    for future, job in zip(futures, jobs, strict=True):
+        try:
+            out.append(future.result())
+        except BrokenProcessPool:  # alone in a new pool: a crash now is this job's
+            try:
+                out.append(get_memmapping_executor(n_jobs).submit(fn, job).result())
+            except BrokenProcessPool as exc:
+                out.append(failed(_died(exc)))
+        except Exception as exc:  # unpicklable job or result
+            out.append(failed(f"worker failed: {type(exc).__name__}: {exc}"[:500]))
+    return out
+
+
+def _died(exc: BaseException) -> str:
+    import re
+
+    found = re.search(r"exit codes of the workers are \{(.*?)\}", str(exc))
+    code = f"exit code {found.group(1)}" if found else type(exc).__name__
+    return (
+        f"the worker process died running this trial ({code}): a crash in native code "
+        "(segfault), os._exit or the out-of-memory killer; the other trials went on"
+    )
 
 
 @contextlib.contextmanager

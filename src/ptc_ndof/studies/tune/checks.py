@@ -1,0 +1,173 @@
+"""What the tuner checks before its first trial: seed, batch and worker counts, memory, the
+search space and the fixed values (each range's ends and the fixed values build a
+controller), and the objective (a finite number on the defaults' run); and the objective's
+value of each trial.
+
+Each failure is one :class:`~ptc_ndof.errors.ParameterError` line naming the input to change.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import functools
+import math
+import os
+from collections.abc import Callable, Mapping
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from ptc_ndof.errors import ParameterError, PtcError
+from ptc_ndof.support import validation
+from ptc_ndof.support.limits import require_memory
+
+if TYPE_CHECKING:
+    from ptc_ndof.scenario import Built
+    from ptc_ndof.studies.tune.space import Range
+
+__all__ = [
+    "MAX_BATCH",
+    "MAX_SEED",
+    "TRIAL_BYTES",
+    "check_objective",
+    "check_params",
+    "jobs",
+    "no_timing",
+    "objective_value",
+    "seed",
+    "trial_memory",
+]
+
+MAX_SEED = 2**32 - 1
+"""Largest seed of the optimiser's sampler (numpy's legacy seeding)."""
+MAX_BATCH = 1024
+"""Most trials asked at once (``n_jobs``): the optimiser holds every asked trial."""
+TRIAL_BYTES = 16 * 2**10
+"""Memory one trial keeps (its row and the optimiser's history: ~8 KiB measured, doubled)."""
+
+
+def seed(value: Any) -> int:
+    """The optimiser's seed: an integer in [0, 2**32 - 1]."""
+    out = validation.seed(value)
+    if out > MAX_SEED:
+        raise ParameterError(f"seed must be an integer in [0, {MAX_SEED}] (2**32 - 1), got {out}")
+    return out
+
+
+def jobs(n_jobs: Any, trials: int) -> tuple[int, int]:
+    """(trials per batch, workers): ``n_jobs`` (default: every core) trials at a time, on at
+    most as many workers as the machine has cores."""
+    cores = os.cpu_count() or 1
+    batch = cores if n_jobs is None else validation.integer("n_jobs", n_jobs, 1)
+    if batch > MAX_BATCH:
+        raise ParameterError(
+            f"n_jobs must be at most {MAX_BATCH} trials per batch, got {batch}; the workers "
+            f"are at most this machine's {cores} cores anyway"
+        )
+    batch = min(batch, trials)
+    return batch, min(batch, cores)
+
+
+def trial_memory(trials: int) -> None:
+    """ResourceLimitError when ``trials`` would not fit in the memory limit."""
+    require_memory(
+        float(trials) * TRIAL_BYTES,
+        f"tune would need {{size}} to keep its {trials} trials",
+        "run fewer trials",
+    )
+
+
+def no_timing(scenario_fields: Any, space: Mapping[str, Any], fixed: Mapping[str, Any]) -> None:
+    """No Scenario field (dt, Tc: the simulation's timing) in ``space`` or ``fixed``."""
+    for where, names in (("space", space), ("fixed", fixed)):
+        for name in names:
+            if name in scenario_fields:
+                raise ParameterError(
+                    f"{where}: {name!r} sets the simulation itself (Scenario.{name}), not a "
+                    f"gain of the controller; set it on the Scenario "
+                    f"(scenario.with_params({name}=...)) and tune the gains"
+                )
+
+
+def check_params(
+    built: Built,
+    ranges: Mapping[str, Range],
+    constant: Mapping[str, Any],
+    fixed: Mapping[str, Any],
+) -> None:
+    """Build the controller with the fixed values, and at both ends of every range.
+
+    Raises:
+        ParameterError: naming the fixed value or the end of the range that is refused.
+    """
+    params = built.controller.params
+    base = {f.name: getattr(params, f.name) for f in dataclasses.fields(params)}
+    base.update(constant)
+    build = functools.partial(_build, type(built.controller), built.nominal)
+    build(base, "fixed" if fixed else "the scenario's gains", fixed)
+    for name, rng in ranges.items():
+        for end, value in (("low", rng.low), ("high", rng.high)):
+            build({**base, name: value}, f"space[{name!r}] {end} end {value:g}", None)
+
+
+def _build(
+    cls: Any, nominal: Any, params: dict[str, Any], what: str, shown: Mapping[str, Any] | None
+) -> None:
+    import warnings
+
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # e.g. chi <= 1 at one end: the trials say
+            cls.build(nominal, **params)
+    except PtcError as exc:
+        given = "" if not shown else f" {validation.short(dict(shown), 120)}"
+        raise ParameterError(f"{what}{given}: {validation.short(exc, 300)}") from exc
+
+
+class ObjectiveFailed(Exception):
+    """The objective raised or returned no finite real number (the message says which)."""
+
+
+def objective_value(
+    score: Callable[..., Any], m: Mapping[str, Any], m0: Mapping[str, Any]
+) -> float:
+    """``score(m, m0)`` as a float: NaN/inf stay (the trial is pruned); anything but a real
+    number, or an exception, is :class:`ObjectiveFailed`."""
+    try:
+        value = score(m, m0)
+    except Exception as exc:
+        raise ObjectiveFailed(f"raised {type(exc).__name__}: {validation.short(exc, 200)}") from exc
+    if isinstance(value, np.ndarray) and value.ndim == 0:
+        value = value[()]
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.number)):
+        raise ObjectiveFailed(f"returned {validation.short(value)}, not a number")
+    if isinstance(value, (complex, np.complexfloating)):
+        raise ObjectiveFailed(f"returned the complex number {value!r}")
+    return float(value)
+
+
+def check_objective(score: Callable[..., Any], m0: Mapping[str, Any]) -> float:
+    """The defaults' objective (inf when their run failed); ParameterError when the
+    objective does not give a finite number on it."""
+    if m0.get("status") != "complete":
+        return math.inf
+    try:
+        value = objective_value(score, m0, m0)
+    except ObjectiveFailed as exc:
+        raise ParameterError(
+            f"objective(m, m0) {exc} on the defaults' run (m = m0); it must return a finite "
+            "number, lower is better"
+        ) from None
+    if not math.isfinite(value):
+        raise ParameterError(
+            f"objective(m, m0) returned {value} on the defaults' run (m = m0); it must return "
+            "a finite number, lower is better"
+        )
+    return value
+
+
+def scenario_fields() -> tuple[str, ...]:
+    """The names of the Scenario's fields (not gains)."""
+    from ptc_ndof.scenario import Scenario
+
+    return tuple(f.name for f in dataclasses.fields(Scenario))
