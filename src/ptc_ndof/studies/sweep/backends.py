@@ -3,6 +3,7 @@ Ray). Dask and Ray are optional extras, imported only when asked for."""
 
 from __future__ import annotations
 
+import os
 import re
 from collections import deque
 from collections.abc import Callable, Generator, Iterator
@@ -11,8 +12,9 @@ from typing import Any
 from ptc_ndof.errors import MissingDependencyError, UnknownNameError
 from ptc_ndof.studies.sweep.grid import Task
 from ptc_ndof.studies.sweep.worker import failed_row, run_task
+from ptc_ndof.support.deadline import watch_parent
 
-__all__ = ["BACKENDS", "Backend", "get_backend"]
+__all__ = ["BACKENDS", "Backend", "get_backend", "process_pool"]
 
 Backend = Callable[[list[Task], int, Any], Iterator[dict[str, Any]]]
 """``backend(tasks, n_jobs, client)`` yields one row per task, in any order."""
@@ -36,7 +38,7 @@ def _run_processes(tasks: list[Task], n_jobs: int, client: Any) -> Iterator[dict
     while pending:
         suspects = yield from _pool_pass(pending, n_jobs)
         for task in suspects:  # alone in the pool: a crash now is this task's
-            future = _executor(n_jobs).submit(run_task, task)
+            future = process_pool(n_jobs).submit(run_task, task)
             try:
                 yield future.result()
             except BrokenProcessPool as exc:
@@ -61,13 +63,15 @@ def _exit_codes(exc: BaseException) -> str:
     return f"exit code {found.group(1)}" if found else type(exc).__name__
 
 
-def _executor(n_jobs: int) -> Any:
-    # joblib's own reusable loky executor (a new one if the last one broke): joblib.Parallel
-    # (tune, studies) reuses the same process-wide pool, and a bare loky executor lacks the
-    # memmapping state Parallel expects ('_temp_folder_manager').
+def process_pool(n_jobs: int) -> Any:
+    """joblib's reusable loky executor of ``n_jobs`` workers (a new one if the last broke),
+    whose workers exit when this process dies
+    (:func:`~ptc_ndof.support.deadline.watch_parent`, started as each worker starts)."""
+    # joblib's own executor, not a bare loky one: joblib.Parallel (studies) reuses the same
+    # process-wide pool and expects its memmapping state ('_temp_folder_manager').
     from joblib.executor import get_memmapping_executor
 
-    return get_memmapping_executor(n_jobs)
+    return get_memmapping_executor(n_jobs, initializer=watch_parent, initargs=(os.getpid(),))
 
 
 def _pool_pass(pending: deque[Task], n_jobs: int) -> Generator[dict[str, Any], None, list[Task]]:
@@ -75,7 +79,7 @@ def _pool_pass(pending: deque[Task], n_jobs: int) -> Generator[dict[str, Any], N
     from concurrent.futures import FIRST_COMPLETED, wait
     from concurrent.futures.process import BrokenProcessPool
 
-    executor = _executor(n_jobs)
+    executor = process_pool(n_jobs)
     flight: dict[Any, Task] = {}
     broken: list[Task] = []
     try:

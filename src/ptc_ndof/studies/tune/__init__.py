@@ -164,6 +164,8 @@ def _plain(value: Any) -> Any:
         return float(value) if math.isfinite(value) else None
     if isinstance(value, np.integer):
         return int(value)
+    if isinstance(value, Path):
+        return str(value)
     return value
 
 
@@ -326,11 +328,12 @@ def _finish(found: TuneResult, out: str | Path, journal: TuneJournal) -> None:
     try:
         found.meta["written"] = found.save(out)
     except OutputError as exc:
-        exc.result = found  # type: ignore[attr-defined]
-        raise OutputError(
+        error = OutputError(
             f"{exc}; the trials are kept in {journal.path.name}: rerun with resume "
             "(--resume) to write the folder without running them again"
-        ) from exc
+        )
+        error.result = found  # type: ignore[attr-defined]
+        raise error from exc
     journal.remove()
 
 

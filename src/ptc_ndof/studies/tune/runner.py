@@ -104,9 +104,9 @@ def _processes(fn: Limited, jobs: list[Any], n_jobs: int) -> list[dict]:
     from concurrent.futures import wait
     from concurrent.futures.process import BrokenProcessPool
 
-    from joblib.executor import get_memmapping_executor
+    from ptc_ndof.studies.sweep.backends import process_pool
 
-    pool = get_memmapping_executor(n_jobs)
+    pool = process_pool(n_jobs)
     futures = [pool.submit(fn, job) for job in jobs]
     try:
         wait(futures)
@@ -121,7 +121,7 @@ def _processes(fn: Limited, jobs: list[Any], n_jobs: int) -> list[dict]:
             out.append(future.result())
         except BrokenProcessPool:  # alone in a new pool: a crash now is this job's
             try:
-                out.append(get_memmapping_executor(n_jobs).submit(fn, job).result())
+                out.append(process_pool(n_jobs).submit(fn, job).result())
             except BrokenProcessPool as exc:
                 out.append(failed(_died(exc)))
         except Exception as exc:  # unpicklable job or result
