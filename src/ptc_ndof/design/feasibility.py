@@ -6,6 +6,10 @@ dynamics plus the disturbance the plant adds there:
     τ_needed,i = max_t |RNEA_true(q_ref, v_ref, a_ref)_i| + b_c,i + b_v,i |v_ref,i| + A_i
                  (+ |f(t, q_ref, v_ref)_i| of the user's disturbance, if any)
 
+The user's disturbance f is Python code of any speed: it is evaluated for at most
+:data:`USER_SECONDS` of wall time (instants spread over the run first, so a slow f is checked
+on fewer of them, and a call that hangs ends the check, which is then skipped).
+
 Where it exceeds the effort limit the actuators saturate and no controller can track (e.g.
 ``bravo7_no_ee``: holding it against gravity needs more than its 9 N·m joints give). The
 reference's speed is also compared with the URDF velocity limits. A task that fails either is
@@ -19,6 +23,7 @@ limit. :meth:`ptc_ndof.scenario.Scenario.run` records :meth:`Feasibility.as_meta
 from __future__ import annotations
 
 import math
+import time
 import warnings
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
@@ -28,6 +33,7 @@ import pinocchio as pin
 
 from ptc_ndof.errors import FeasibilityWarning
 from ptc_ndof.simulation.world import World, WorldSource, as_world
+from ptc_ndof.support.deadline import time_limit
 
 if TYPE_CHECKING:
     from ptc_ndof.plant import Plant
@@ -43,6 +49,8 @@ __all__ = [
 ]
 
 SAMPLES = 2000  # reference samples checked (evenly spread over the run)
+USER_SECONDS = 2.0
+"""s of wall time the user's disturbance may take in the check (module docstring)."""
 
 
 @dataclass(frozen=True)
@@ -158,14 +166,7 @@ def check_plant(
         needed = np.abs(tau) + bound
         extra = getattr(plant, "extra", None)
         if extra is not None:
-            needed += np.abs(
-                np.stack(
-                    [
-                        np.asarray(extra(tk, qk, vk), dtype=float)
-                        for tk, qk, vk in zip(t, q_cfg, v_ref, strict=True)
-                    ]
-                )
-            )
+            needed += np.abs(_user_terms(extra, t, q_cfg, v_ref))
     worst = np.argmax(needed, axis=0)
     vel_limit = np.asarray(model.velocityLimit, dtype=float).copy()
     vel_limit[~np.isfinite(vel_limit) | (vel_limit <= 0)] = np.inf
@@ -177,6 +178,29 @@ def check_plant(
         velocity_limit=vel_limit,
         t_worst=t[worst],
     )
+
+
+def _user_terms(extra: Any, t: np.ndarray, q: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """f(t_k, q_k, v_k) on as many instants as :data:`USER_SECONDS` allows (zeros on the
+    others), coarse to fine over the run; a call that hangs raises (the check is skipped)."""
+    out = np.zeros_like(v)
+    order = np.argsort(_spread(t.size), kind="stable")
+    start = time.monotonic()
+    with time_limit(USER_SECONDS, "the feasibility check's calls of the disturbance"):
+        for k in order.tolist():
+            out[k] = extra(float(t[k]), q[k], v[k])
+            if time.monotonic() - start > USER_SECONDS:
+                break
+    return out
+
+
+def _spread(n: int) -> np.ndarray:
+    """The pass in which each of n instants is visited: every 256th first, then every 64th..."""
+    index = np.arange(n)
+    level = np.full(n, 5)
+    for rank, stride in enumerate((256, 64, 16, 4, 1)):
+        level = np.where((index % stride == 0) & (level == 5), rank, level)
+    return level
 
 
 def precheck(plant: Plant, reference: Reference, duration: float) -> Feasibility | None:

@@ -51,8 +51,7 @@ from ptc_ndof.studies.tune.output import check_out, write_folder
 from ptc_ndof.studies.tune.runner import BACKENDS, check_backend, executor
 from ptc_ndof.studies.tune.space import SPACES, Range, search_space
 from ptc_ndof.studies.tune.trials import TrialLoop
-from ptc_ndof.support import validation
-from ptc_ndof.support.deadline import run_seconds
+from ptc_ndof.support import deadline, validation
 
 if TYPE_CHECKING:
     from ptc_ndof.controllers import Controller
@@ -260,32 +259,18 @@ def tune(
         MissingDependencyError: Optuna (or the backend's extra) is not installed.
     """
     setup = _Setup.check(scenario, trials, objective, backend, seed, space, fixed, n_jobs, client)
-    seconds = run_seconds(time_limit)
+    seconds = deadline.run_seconds(time_limit)
     if resume and out is None:
         raise ParameterError("resume=True needs out= (the folder whose journal is replayed)")
     if out is not None:
         check_out(out)
     optuna = _optuna()
     start = time.perf_counter()
-    built = scenario.build()
-    world = built.world
-    ranges = search_space(built.controller, scenario, setup.space, setup.fixed)
-    guards = sampled_loop_guards(
-        world, built.controller, set(scenario.controller_params) | set(setup.fixed)
-    )
-    t_start = window_start(scenario)
-    sampler = optuna.samplers.TPESampler(
-        seed=setup.seed, n_startup_trials=min(10, max(4, trials // 3))
-    )
-    study = optuna.create_study(direction="minimize", sampler=sampler)
-    first = _first_trial(world, built.controller, ranges, setup.space)
-    checks.check_params(built, ranges, {**guards, **setup.fixed}, setup.fixed)
-    report = precheck(world.plant, world.reference, world.duration)  # once, not per trial
-    if report is not None:
-        warn_if_infeasible(report, stacklevel=2)
-    if first:
-        study.enqueue_trial(first)
-    loop = TrialLoop(setup, study, ranges, {**guards, **setup.fixed}, guard, t_start, progress)
+    with deadline.time_limit(
+        max(seconds, SETUP_SECONDS), "the tune's setup (build, guards, checks)"
+    ):
+        plan = _Plan.make(scenario, setup, optuna)
+    loop = TrialLoop(setup, plan.study, plan.ranges, plan.constant, guard, plan.t_start, progress)
     with contextlib.ExitStack() as stack:
         journal = None
         if out is not None:
@@ -294,9 +279,9 @@ def tune(
         loop.run(run, journal, optuna)
         found = _result(
             scenario,
-            built,
-            ranges,
-            guards,
+            plan.built,
+            plan.ranges,
+            plan.guards,
             setup.fixed,
             loop.rows,
             loop.m0,
@@ -308,9 +293,9 @@ def tune(
                 "seed": setup.seed,
                 "trials": trials,
                 "objective": objective if isinstance(objective, str) else "callable",
-                "window_start": t_start,
-                "guards": guards,
-                "feasible": None if report is None else report.feasible,
+                "window_start": plan.t_start,
+                "guards": plan.guards,
+                "feasible": None if plan.report is None else plan.report.feasible,
                 "status": "interrupted" if loop.interrupted else "complete",
                 "trials_done": len(loop.rows),
                 "resumed": loop.resumed,
@@ -320,6 +305,47 @@ def tune(
         if journal is not None and out is not None and not loop.interrupted:
             _finish(found, out, journal)
     return found
+
+
+SETUP_SECONDS = 5.0
+"""s, the least wall-clock limit of the tune's setup (a hung user callable ends it)."""
+
+
+@dataclass
+class _Plan:
+    """What the trials need, built once before them: the scenario built, the searched
+    ranges, the sampled-loop guards, the study (with its first trial queued)."""
+
+    built: Built
+    ranges: dict[str, Range]
+    guards: dict[str, Any]
+    constant: dict[str, Any]
+    t_start: float
+    study: Any
+    report: Any
+
+    @classmethod
+    def make(cls, scenario: Scenario, setup: _Setup, optuna: Any) -> _Plan:
+        built = scenario.build()
+        world = built.world
+        ranges = search_space(built.controller, scenario, setup.space, setup.fixed)
+        guards = sampled_loop_guards(
+            world, built.controller, set(scenario.controller_params) | set(setup.fixed)
+        )
+        t_start = window_start(scenario)
+        sampler = optuna.samplers.TPESampler(
+            seed=setup.seed, n_startup_trials=min(10, max(4, setup.trials // 3))
+        )
+        study = optuna.create_study(direction="minimize", sampler=sampler)
+        first = _first_trial(world, built.controller, ranges, setup.space)
+        constant = {**guards, **setup.fixed}
+        checks.check_params(built, ranges, constant, setup.fixed)
+        report = precheck(world.plant, world.reference, world.duration)  # once, not per trial
+        if report is not None:
+            warn_if_infeasible(report, stacklevel=4)
+        if first:
+            study.enqueue_trial(first)
+        return cls(built, ranges, guards, constant, t_start, study, report)
 
 
 def _finish(found: TuneResult, out: str | Path, journal: TuneJournal) -> None:
