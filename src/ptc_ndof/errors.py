@@ -51,6 +51,10 @@ class ResourceLimitError(PtcError, MemoryError):
     than the limit the user can raise (``PTC_NDOF_MAX_MEMORY``, see :mod:`ptc_ndof.limits`)."""
 
 
+class ObjectiveError(ParameterError):
+    """A tuning objective f(m, m0) raised or returned something that is not a real number."""
+
+
 class TimeLimitError(PtcError, TimeoutError):
     """A run inside a sweep, a tune or a benchmark took longer than its wall-clock limit
     (:mod:`ptc_ndof.support.deadline`): usually a user callable that hangs or is very slow."""

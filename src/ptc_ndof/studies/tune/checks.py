@@ -17,7 +17,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from ptc_ndof.errors import ParameterError, PtcError
+from ptc_ndof.errors import ObjectiveError, ParameterError, PtcError
 from ptc_ndof.support import validation
 from ptc_ndof.support.limits import require_memory
 
@@ -124,25 +124,21 @@ def _build(
         raise ParameterError(f"{what}{given}: {validation.short(exc, 300)}") from exc
 
 
-class ObjectiveFailed(Exception):
-    """The objective raised or returned no finite real number (the message says which)."""
-
-
 def objective_value(
     score: Callable[..., Any], m: Mapping[str, Any], m0: Mapping[str, Any]
 ) -> float:
     """``score(m, m0)`` as a float: NaN/inf stay (the trial is pruned); anything but a real
-    number, or an exception, is :class:`ObjectiveFailed`."""
+    number, or an exception, is :class:`ObjectiveError`."""
     try:
         value = score(m, m0)
     except Exception as exc:
-        raise ObjectiveFailed(f"raised {type(exc).__name__}: {validation.short(exc, 200)}") from exc
+        raise ObjectiveError(f"raised {type(exc).__name__}: {validation.short(exc, 200)}") from exc
     if isinstance(value, np.ndarray) and value.ndim == 0:
         value = value[()]
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.number)):
-        raise ObjectiveFailed(f"returned {validation.short(value)}, not a number")
+        raise ObjectiveError(f"returned {validation.short(value)}, not a number")
     if isinstance(value, (complex, np.complexfloating)):
-        raise ObjectiveFailed(f"returned the complex number {value!r}")
+        raise ObjectiveError(f"returned the complex number {value!r}")
     return float(value)
 
 
@@ -153,13 +149,13 @@ def check_objective(score: Callable[..., Any], m0: Mapping[str, Any]) -> float:
         return math.inf
     try:
         value = objective_value(score, m0, m0)
-    except ObjectiveFailed as exc:
-        raise ParameterError(
+    except ObjectiveError as exc:
+        raise ObjectiveError(
             f"objective(m, m0) {exc} on the defaults' run (m = m0); it must return a finite "
             "number, lower is better"
         ) from None
     if not math.isfinite(value):
-        raise ParameterError(
+        raise ObjectiveError(
             f"objective(m, m0) returned {value} on the defaults' run (m = m0); it must return "
             "a finite number, lower is better"
         )

@@ -13,7 +13,7 @@ import math
 from collections.abc import Callable
 from typing import TYPE_CHECKING, Any
 
-from ptc_ndof.errors import ParameterError
+from ptc_ndof.errors import ObjectiveError, ParameterError
 from ptc_ndof.studies.tune import checks
 from ptc_ndof.studies.tune.objective import evaluate
 from ptc_ndof.support.validation import short
@@ -147,7 +147,7 @@ def tell(
     if m["status"] == "complete":
         try:
             value = checks.objective_value(score, m, m0)
-        except checks.ObjectiveFailed as exc:  # a user objective that fails prunes the trial
+        except ObjectiveError as exc:  # a user objective that fails prunes the trial
             m = {**m, "status": "error", "error": f"objective: {exc}"}
     if math.isfinite(value):
         study.tell(trial, value)
