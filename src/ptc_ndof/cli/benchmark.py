@@ -7,14 +7,15 @@ import argparse
 import json
 from typing import Any
 
-from ptc_ndof.cli.common import UNITS, default_of, fmt, guard_args
+from ptc_ndof.cli.common import UNITS, default_of, fmt, guard_args, time_limit_arg
 from ptc_ndof.controllers import CONTROLLERS
 from ptc_ndof.plant import ENGINES
 from ptc_ndof.simulation.loop import DivergenceGuard
 from ptc_ndof.simulation.references import REFERENCES
 from ptc_ndof.studies.benchmark import AXES, METRIC_COLUMNS, benchmark, benchmark_figure, save_table
-from ptc_ndof.support.atomic import check_writable
+from ptc_ndof.studies.sweep.journal import check_table_path
 from ptc_ndof.support.progress import run_counter
+from ptc_ndof.viz.canvas import check_figure_path
 
 _UNITS = {**UNITS, "e_max_after_Tc": "rad", "step_over_rnea": "RNEA"}
 
@@ -91,6 +92,7 @@ def add_benchmark(sub: Any) -> None:
         help="Dask scheduler or Ray cluster address (default: a local cluster)",
     )
     guard_args(p)
+    time_limit_arg(p)
     p.add_argument(
         "--out",
         default=None,
@@ -155,9 +157,10 @@ def markdown_table(table: Any) -> str:
 
 def cmd_benchmark(args: argparse.Namespace) -> int:
     guard = DivergenceGuard(max_velocity=args.max_velocity, max_error=args.max_error)
-    for path, kind in ((args.out, "--out table"), (args.figure, "--figure")):
-        if path:
-            check_writable(path, kind)  # before the runs, not after
+    if args.out:  # before the runs, not after: the place, the format, pyarrow for Parquet
+        check_table_path(args.out)
+    if args.figure:
+        check_figure_path(args.figure, "--figure")
     counter = None if args.quiet or args.json else _Counter()
     options = dict(
         robots=args.robots,
@@ -175,6 +178,7 @@ def cmd_benchmark(args: argparse.Namespace) -> int:
         n_jobs=args.jobs,
         client=args.address,
         guard=guard,
+        time_limit=args.time_limit,
     )
     try:
         table = benchmark(**options, progress=counter)

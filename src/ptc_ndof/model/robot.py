@@ -163,7 +163,13 @@ class Robot:
         """Load a URDF file (checked with yourdfpy first), optionally locking joints."""
         path = Path(path)
         if not path.is_file():
-            what = "is a directory, not a file" if path.is_dir() else "does not exist"
+            what = (
+                "is a directory, not a file"
+                if path.is_dir()
+                else "is not a regular file (a device, a pipe or a socket)"
+                if path.exists()
+                else "does not exist"
+            )
             raise RobotLoadError(
                 f"URDF file {str(path)!r} {what}; give a path to a .urdf file, a shipped "
                 "name (see `ptc-ndof robots`), an example-robot-data name, or chain:N"

@@ -19,6 +19,8 @@ from ptc_ndof.support.validation import boolean, has_text, nonnegative_values
 
 ENGINE_NAMES = ("pinocchio", "mujoco")
 """The engines :func:`ptc_ndof.plant.make_plant` can build (its registry has one loader each)."""
+MAX_JOINT_PHYSICS = 1e6
+"""Largest joint damping, armature or friction loss accepted (as the URDF guards' masses)."""
 MUJOCO_FIELDS = ("damping", "armature", "friction_loss", "joint_limits", "urdf_dynamics")
 INTEGRATORS = ("euler", "rk4")
 
@@ -172,8 +174,13 @@ def check_fields(params: PlantParams) -> None:
         ParameterError: a negative or non-numeric value, a non-boolean flag, or a MuJoCo option
             set on another engine.
     """
-    for name in ("damping", "armature", "friction_loss"):
-        nonnegative_values(f"plant {name}", getattr(params, name))
+    for name, unit in (("damping", "N·m·s/rad"), ("armature", "kg·m²"), ("friction_loss", "N·m")):
+        values = nonnegative_values(f"plant {name}", getattr(params, name))
+        if np.any(values > MAX_JOINT_PHYSICS):  # 1e308 overflows M(q) in the designer
+            raise ParameterError(
+                f"plant {name} must be at most {MAX_JOINT_PHYSICS:g} {unit} (a real joint's is "
+                f"far below), got {getattr(params, name)!r}"
+            )
     limits = params.joint_limits
     message = f"joint_limits must be True, False or one True/False (1/0) per joint, got {limits!r}"
     if isinstance(limits, (list, tuple, np.ndarray)) and not has_text(limits):

@@ -58,11 +58,13 @@ from ptc_ndof.plant import ENGINES, PlantParams
 from ptc_ndof.scenario import Scenario
 from ptc_ndof.simulation.loop import DivergenceGuard
 from ptc_ndof.simulation.references import REFERENCES
+from ptc_ndof.studies.benchmark_cells import check_cells
 from ptc_ndof.studies.sweep import SweepTable
 from ptc_ndof.studies.sweep.backends import BACKENDS, get_backend
 from ptc_ndof.studies.sweep.grid import Task
 from ptc_ndof.support import validation
 from ptc_ndof.support.atomic import atomic_write
+from ptc_ndof.support.deadline import run_seconds
 
 __all__ = [
     "AXES",
@@ -289,6 +291,7 @@ def benchmark(
     client: Any = None,
     progress: Callable[[int, int, dict[str, Any]], None] | None = None,
     guard: DivergenceGuard = DivergenceGuard(),
+    time_limit: float | None = None,
 ) -> SweepTable:
     """Run every robot × plant × reference × controller (× gains) and return one row each.
 
@@ -305,10 +308,16 @@ def benchmark(
         tuned: Also run every controller with gains from :func:`ptc_ndof.tune` (gains="tuned").
         trials: Tuner trials per cell (with ``tuned``).
         backend: "processes" (joblib), "serial", "dask" or "ray" (see :func:`ptc_ndof.sweep`).
-        n_jobs: Parallel workers (default: every core).
+        n_jobs: Parallel workers (default, and at most: every core).
         client: Dask client/address or Ray address (see :func:`ptc_ndof.sweep`).
         progress: ``progress(done, total, row)`` after each run, in this process.
         guard: Divergence bounds of every run.
+        time_limit: s, wall-clock limit of each run (a tuned cell's tune included; default
+            :func:`ptc_ndof.support.deadline.run_seconds`): a run still busy then is an
+            "error" row naming the function it was in.
+
+    Every cell is built before any run (:mod:`~ptc_ndof.studies.benchmark_cells`): a plant
+    or controller spec that ``run`` would refuse is refused here, in one line.
 
     Returns:
         A :class:`~ptc_ndof.studies.sweep.SweepTable`, rows in matrix order (robot outermost, gains
@@ -317,7 +326,8 @@ def benchmark(
 
     Raises:
         UnknownNameError: unknown robot, controller, engine, reference or backend.
-        ParameterError: a malformed spec, a bad duration/dt/Tc/seed/trials.
+        ParameterError: a malformed spec, a plant or controller option the cell refuses, a
+            bad duration/dt/Tc/seed/trials/time_limit.
         MissingDependencyError: ``tuned`` without the tuner; the dask/ray extra; the MuJoCo
             engine without ``mujoco``.
     """
@@ -346,12 +356,16 @@ def benchmark(
     clocks = {name: _RneaClock(load_robot(name)) for name in robot_names}  # unknown: fails
     for clock in clocks.values():
         clock.blocks(500, 5)
+    cores = os.cpu_count() or 1
     jobs = (
-        (os.cpu_count() or 1)
-        if n_jobs in (None, -1)
-        else validation.integer("n_jobs", n_jobs, minimum=1)
+        cores
+        if n_jobs is None or (isinstance(n_jobs, int) and n_jobs == -1)
+        else min(validation.integer("n_jobs", n_jobs, minimum=1), cores)
     )
+    seconds = run_seconds(time_limit)
+    check_cells(base, robot_names, plant_specs, ctrl_specs)
     tasks = _tasks(base, robot_names, plant_specs, refs, ctrl_specs, gains, trials, guard)
+    tasks = [dataclasses.replace(task, time_limit=seconds) for task in tasks]
     start = time.perf_counter()
     rows: list[dict[str, Any]] = []
     for row in runner(tasks, jobs, client):

@@ -57,13 +57,41 @@ def require_figure_memory(fig: Figure, dpi: float) -> None:
     )
 
 
+def figure_formats() -> tuple[str, ...]:
+    """The file suffixes Matplotlib can write (png, pdf, svg, ...)."""
+    from matplotlib.backend_bases import FigureCanvasBase
+
+    return tuple(sorted(FigureCanvasBase.get_supported_filetypes()))
+
+
+def check_figure_path(path: str | Path, kind: str = "figure") -> Path:
+    """Before any work: ``path`` can be written and its suffix names a format Matplotlib
+    writes (none: PNG).
+
+    Raises:
+        OutputError: an unknown format, or a path that cannot be written.
+    """
+    from ptc_ndof.support.atomic import check_writable
+
+    path = check_writable(path, kind)
+    suffix = path.suffix[1:].lower()
+    if suffix and suffix not in figure_formats():
+        raise OutputError(
+            f"the {kind} {str(path)!r} ends in .{suffix}, not a figure format; use one of "
+            f"{', '.join(figure_formats())} (e.g. {path.with_suffix('.png').name})"
+        )
+    return path
+
+
 def save_figure(fig: Figure, path: str | Path | None, dpi: int = DPI) -> Figure:
     """Write ``fig`` to ``path`` (format from the suffix, parents created) if a path is given."""
     if path is not None:
         from ptc_ndof.support.atomic import atomic_write
 
         path = Path(path)
-        fmt = path.suffix[1:] or "png"
+        fmt = path.suffix[1:].lower() or "png"
+        if fmt not in figure_formats():
+            raise VisualizationError(str(check_figure_path(path)))  # raises the OutputError
         require_figure_memory(fig, dpi)
         try:  # atomic: a failure or Ctrl-C leaves the previous file intact
             atomic_write(path, lambda tmp: fig.savefig(tmp, dpi=dpi, format=fmt), kind="figure")
