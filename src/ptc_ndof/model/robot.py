@@ -27,6 +27,7 @@ import numpy as np
 import pinocchio as pin
 
 from ptc_ndof.errors import JointMismatchError, ParameterError, RobotLoadError
+from ptc_ndof.model.mesh_paths import check_mesh_paths
 
 if TYPE_CHECKING:
     from ptc_ndof.model.registry import RobotCase
@@ -185,6 +186,7 @@ class Robot:
             model = pin.buildModelFromUrdf(str(path))
         except Exception as exc:  # Pinocchio raises plain RuntimeError / ValueError
             raise RobotLoadError(f"Pinocchio could not build {str(path)!r}: {exc}") from exc
+        check_mesh_paths(path, dirs)  # before any mesh is read: in its package, a mesh file
         visual = _try_geometry(path, model, dirs, pin.GeometryType.VISUAL)
         collision = _try_geometry(path, model, dirs, pin.GeometryType.COLLISION)
         robot = cls(
