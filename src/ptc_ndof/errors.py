@@ -10,8 +10,24 @@ from __future__ import annotations
 from typing import Any
 
 
+MAX_MESSAGE = 600
+"""Characters of an error message at most: a longer one (a huge value quoted) keeps its
+first 420 and last 150 characters, so it still says what is wrong and how to fix it."""
+
+
 class PtcError(Exception):
-    """Base class of every error raised by ptc_ndof."""
+    """Base class of every error raised by ptc_ndof; its message is one line of at most
+    :data:`MAX_MESSAGE` characters."""
+
+    def __init__(self, *args: Any) -> None:
+        if len(args) == 1 and isinstance(args[0], str):
+            text = args[0]
+            if "\n" in text or "\r" in text or len(text) > MAX_MESSAGE:
+                text = " ".join(text[:100_000].split())
+            if len(text) > MAX_MESSAGE:
+                text = text[:420] + " … " + text[-150:]
+            args = (text,)
+        super().__init__(*args)
 
 
 class ParameterError(PtcError, ValueError):

@@ -83,10 +83,21 @@ def _show_warning(
     line: str | None = None,
 ) -> None:
     """Warnings (e.g. ParameterWarning: χ ≤ 1) as one line on stderr."""
-    text = " ".join(str(message).split())
+    text = _short(" ".join(str(message)[: 4 * MAX_MESSAGE].split()))
     print(f"ptc-ndof: warning: {category.__name__}: {text}", file=sys.stderr)
 
 
+MAX_MESSAGE = 480
+"""Characters of an error or warning text at most (a longer one keeps its start and end):
+with its "ptc-ndof: error: " prefix a line stays under 500."""
+
+
 def _one_line(exc: BaseException) -> str:
-    text = " ".join(str(exc).split())
-    return text if isinstance(exc, PtcError) else f"{type(exc).__name__}: {text}"
+    text = " ".join(str(exc)[:20_000].split())
+    return _short(text if isinstance(exc, PtcError) else f"{type(exc).__name__}: {text}")
+
+
+def _short(text: str) -> str:
+    if len(text) <= MAX_MESSAGE:
+        return text
+    return text[: MAX_MESSAGE - 100] + " … " + text[-97:]

@@ -80,6 +80,9 @@ class Parser(argparse.ArgumentParser):
         super().__init__(*args, **kwargs)
 
     def error(self, message: str) -> Any:  # argparse's signature is NoReturn
+        message = " ".join(message[:2000].split())
+        if len(message) > 400:  # an option's value quoted whole: keep its start and end
+            message = message[:300] + " … " + message[-80:]
         self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
 
 

@@ -145,7 +145,7 @@ def _load_text(text: str, lock: Sequence[str] | None, package_dirs: Sequence[str
     elif text in registry.SHIPPED:
         robot = Robot.from_urdf(registry.shipped_path(text), name=text, check=False)
         robot.spec = text
-    elif text.endswith((".urdf", ".xml")) or "/" in text or "\\" in text or Path(text).exists():
+    elif text.endswith((".urdf", ".xml")) or "/" in text or "\\" in text or _exists(text):
         robot = Robot.from_urdf(text, package_dirs=package_dirs)
     elif text in erd_names():
         robot = load_example_robot_data(text)
@@ -160,6 +160,14 @@ def _load_text(text: str, lock: Sequence[str] | None, package_dirs: Sequence[str
         else ((lock,) if isinstance(lock, str) else tuple(lock))
     )
     return robot.locked(locks) if locks else robot
+
+
+def _exists(text: str) -> bool:
+    """Path(text).exists(), False for a name no file system accepts (too long, NUL byte)."""
+    try:
+        return Path(text).exists()
+    except (OSError, ValueError):
+        return False
 
 
 def _load_chain(text: str) -> Robot:

@@ -163,6 +163,15 @@ class Robot:
     ) -> Robot:
         """Load a URDF file (checked with yourdfpy first), optionally locking joints."""
         path = Path(path)
+        try:
+            path.stat()
+        except FileNotFoundError:
+            pass
+        except (OSError, ValueError) as exc:  # a name too long, a NUL byte, no permission
+            raise RobotLoadError(
+                f"URDF file {str(path)!r:.200} cannot be read: {type(exc).__name__}: "
+                f"{getattr(exc, 'strerror', None) or exc}; give a path to a .urdf file"
+            ) from exc
         if not path.is_file():
             what = (
                 "is a directory, not a file"

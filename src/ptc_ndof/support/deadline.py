@@ -63,20 +63,21 @@ def run_seconds(value: Any = None, name: str = "time_limit") -> float:
     Raises:
         ParameterError: not a number > 0.
     """
+    text = None
     if value is None:
         text = os.environ.get(RUN_TIME_LIMIT_ENV, "").strip()
         if not text:
             return DEFAULT_RUN_SECONDS
         value, name = text, RUN_TIME_LIMIT_ENV
     try:
-        if isinstance(value, bool):
-            raise TypeError
+        if isinstance(value, bool) or (isinstance(value, (str, bytes)) and text is None):
+            raise TypeError  # text only from the environment
         seconds = float(value)
     except (TypeError, ValueError):
         seconds = math.nan
     if not seconds > 0:
         raise ParameterError(
-            f"{name} must be a number of seconds > 0 (inf disables it), got {value!r}"
+            f"{name} must be a number of seconds > 0 (inf disables it), got {value!r:.80}"
         )
     return seconds
 

@@ -24,7 +24,7 @@ def _numbers(name: str, value: Any, sequence: str) -> np.ndarray:
             raise TypeError("text and booleans are not numbers")
         return np.asarray(value, dtype=float)
     except (TypeError, ValueError) as exc:
-        raise ParameterError(f"{name} must be a number or {sequence}, got {value!r}") from exc
+        raise ParameterError(f"{name} must be a number or {sequence}, got {short(value)}") from exc
 
 
 def per_joint(
@@ -37,17 +37,17 @@ def per_joint(
     elif arr.ndim != 1:
         raise ShapeError(
             f"{name} must be 1-D (one number or a flat list of {n}), got shape {arr.shape}: "
-            f"{value!r}"
+            f"{short(value)}"
         )
     elif arr.shape != (n,):
         raise ShapeError(
             f"{name} has {arr.size} values but the robot has {n} joints; give one number or {n}"
         )
     if not np.all(np.isfinite(arr)):
-        raise ParameterError(f"{name} must be finite, got {value!r}")
+        raise ParameterError(f"{name} must be finite, got {short(value)}")
     if positive and (np.any(arr < 0) if allow_zero else np.any(arr <= 0)):
         bound = "≥ 0" if allow_zero else "> 0"
-        raise ParameterError(f"{name} must be {bound} for every joint, got {value!r}")
+        raise ParameterError(f"{name} must be {bound} for every joint, got {short(value)}")
     return arr
 
 
@@ -103,7 +103,7 @@ def _float(name: str, value: Any, what: str) -> float:
         return float(value)
     except (TypeError, ValueError) as exc:
         raise ParameterError(
-            f"{name} must be {what}, got {value!r} (a {type(value).__name__}: give an int or a "
+            f"{name} must be {what}, got {short(value)} (a {type(value).__name__}: give an int or a "
             "float)"
         ) from exc
 
@@ -116,7 +116,7 @@ def finite_scalar(name: str, value: Any, unit: str = "") -> float:
     """A finite float (any sign), or ParameterError naming it."""
     x = _float(name, value, f"a finite number{_unit(unit)}")
     if not math.isfinite(x):
-        raise ParameterError(f"{name} must be a finite number{_unit(unit)}, got {value!r}")
+        raise ParameterError(f"{name} must be a finite number{_unit(unit)}, got {short(value)}")
     return x
 
 
@@ -124,7 +124,7 @@ def positive_scalar(name: str, value: Any, unit: str = "") -> float:
     """A finite float > 0, or ParameterError naming it (text and booleans are not numbers)."""
     x = _float(name, value, f"a finite number > 0{_unit(unit)}")
     if not (math.isfinite(x) and x > 0):
-        raise ParameterError(f"{name} must be finite and > 0{_unit(unit)}, got {value!r}")
+        raise ParameterError(f"{name} must be finite and > 0{_unit(unit)}, got {short(value)}")
     return x
 
 
@@ -132,7 +132,7 @@ def nonnegative_scalar(name: str, value: Any, unit: str = "") -> float:
     """A finite float ≥ 0, or ParameterError naming it."""
     x = _float(name, value, f"a number ≥ 0{_unit(unit)}")
     if not (math.isfinite(x) and x >= 0):
-        raise ParameterError(f"{name} must be a number ≥ 0{_unit(unit)}, got {value!r}")
+        raise ParameterError(f"{name} must be a number ≥ 0{_unit(unit)}, got {short(value)}")
     return x
 
 
@@ -141,7 +141,7 @@ def positive_bound(name: str, value: Any, unit: str = "") -> float:
     what = f"a number > 0{_unit(unit)} (inf disables it)"
     x = _float(name, value, what)
     if not x > 0:  # nan fails too
-        raise ParameterError(f"{name} must be {what}, got {value!r}")
+        raise ParameterError(f"{name} must be {what}, got {short(value)}")
     return x
 
 
@@ -160,7 +160,9 @@ def integer(
     if integral_floats and isinstance(value, (float, np.floating)) and float(value).is_integer():
         value = int(value)
     if isinstance(value, bool) or not (isinstance(value, (int, np.integer)) and value >= minimum):
-        raise ParameterError(f"{name} must be an integer ≥ {minimum}{_unit(unit)}, got {value!r}")
+        raise ParameterError(
+            f"{name} must be an integer ≥ {minimum}{_unit(unit)}, got {short(value)}"
+        )
     return int(value)
 
 
@@ -174,7 +176,7 @@ def nonnegative_values(name: str, value: Any) -> np.ndarray:
     arr = _numbers(name, value, "a list of numbers (one per joint)")
     if arr.ndim > 1 or not np.all(np.isfinite(arr)) or np.any(arr < 0):
         raise ParameterError(
-            f"{name} must be finite and ≥ 0 (one number or one per joint), got {value!r}"
+            f"{name} must be finite and ≥ 0 (one number or one per joint), got {short(value)}"
         )
     return arr
 
@@ -182,7 +184,7 @@ def nonnegative_values(name: str, value: Any) -> np.ndarray:
 def boolean(name: str, value: Any) -> bool:
     """True or False (numpy booleans too), or ParameterError naming it."""
     if not isinstance(value, (bool, np.bool_)):
-        raise ParameterError(f"{name} must be True or False, got {value!r}")
+        raise ParameterError(f"{name} must be True or False, got {short(value)}")
     return bool(value)
 
 

@@ -5,8 +5,9 @@ from __future__ import annotations
 
 import dataclasses
 import itertools
+import math
 import os
-from collections.abc import Callable, Iterable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence, Sized
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -19,6 +20,7 @@ from ptc_ndof.scenario import Scenario
 from ptc_ndof.simulation.loop import DivergenceGuard
 from ptc_ndof.studies.sweep.cells import plain
 from ptc_ndof.support import validation
+from ptc_ndof.support.limits import require_memory
 
 __all__ = [
     "CONTROLLER_PREFIX",
@@ -76,11 +78,11 @@ def expand_grid(grid: Mapping[str, Any]) -> list[dict[str, Any]]:
 def parse_axes(grid: Mapping[str, Any]) -> dict[str, list[Any]]:
     """The grid as name → list of values; a string or non-iterable value is one value."""
     if not isinstance(grid, Mapping):
-        raise ParameterError(f"grid must be a dict of name → list of values, got {grid!r}")
+        raise ParameterError(f"grid must be a dict of name → list of values, got {grid!r:.80}")
     axes = {}
     for key, values in grid.items():
         if not isinstance(key, str):
-            raise ParameterError(f"grid keys must be strings, got {key!r}")
+            raise ParameterError(f"grid keys must be strings, got {key!r:.80}")
         axes[key] = parse_axis(key, values)
     return axes
 
@@ -136,10 +138,27 @@ def _resolve_key(key: str, controllers: Sequence[str]) -> tuple[str, str]:
     )
 
 
+RUN_BYTES = 8 * 2**10
+"""Memory one run of a sweep keeps before and after it runs (its task and its row)."""
+
+
+def require_runs(count: int) -> None:
+    """ResourceLimitError when ``count`` runs would not fit in the memory limit."""
+    require_memory(
+        float(count) * RUN_BYTES,
+        f"sweep would need {{size}} to keep its {count} runs",
+        "give fewer seeds or grid values",
+    )
+
+
 def parse_seeds(seeds: Iterable[int]) -> list[int]:
     """The seeds as a list of ints ≥ 0, or ParameterError."""
     if isinstance(seeds, (int, np.integer)) or not isinstance(seeds, Iterable):
-        raise ParameterError(f"seeds must be an iterable of integers, e.g. range(3); got {seeds!r}")
+        raise ParameterError(
+            f"seeds must be an iterable of integers, e.g. range(3); got {seeds!r:.80}"
+        )
+    if isinstance(seeds, Sized):
+        require_runs(len(seeds))  # before a range(10**10) is walked
     out = []
     for seed in seeds:
         out.append(validation.seed(seed, "each seed"))
@@ -165,6 +184,7 @@ def make_tasks(
         raise ParameterError(f"prepare must be a function Scenario -> Scenario, got {prepare!r}")
     seed_list = parse_seeds(seeds)
     grid = parse_axes(grid)  # iterators are consumed once, here
+    require_runs(math.prod(len(values) for values in grid.values()) * len(seed_list))
     combos = expand_grid(grid)
     controllers = [
         str(c) for c in parse_axis("controller", grid.get("controller", base.controller))

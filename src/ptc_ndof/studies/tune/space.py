@@ -125,10 +125,14 @@ def _range(name: str, value: Any) -> Range:
         low, high = float(rng.low), float(rng.high)
     except (TypeError, ValueError):
         raise ParameterError(
-            f"space[{name!r}] must be (low, high) or (low, high, log), got {value!r}"
+            f"space[{name!r}] must be (low, high) or (low, high, log), got {value!r:.80}"
         ) from None
+    if not isinstance(rng.log, (bool, np.bool_)):
+        raise ParameterError(
+            f"space[{name!r}] = {value!r:.80}: the third value (log) must be True or False"
+        )
     if not (math.isfinite(low) and math.isfinite(high) and low < high) or (rng.log and low <= 0):
         raise ParameterError(
-            f"space[{name!r}] = {value!r}: need finite low < high (and low > 0 for a log range)"
+            f"space[{name!r}] = {value!r:.80}: need finite low < high (and low > 0 for a log range)"
         )
     return Range(low, high, bool(rng.log))
