@@ -9,7 +9,6 @@ from __future__ import annotations
 
 from typing import Any
 
-
 MAX_MESSAGE = 600
 """Characters of an error message at most: a longer one (a huge value quoted) keeps its
 first 420 and last 150 characters, so it still says what is wrong and how to fix it."""

@@ -103,8 +103,8 @@ def _float(name: str, value: Any, what: str) -> float:
         return float(value)
     except (TypeError, ValueError) as exc:
         raise ParameterError(
-            f"{name} must be {what}, got {short(value)} (a {type(value).__name__}: give an int or a "
-            "float)"
+            f"{name} must be {what}, got {short(value)} (a {type(value).__name__}: give an int "
+            "or a float)"
         ) from exc
 
 
