@@ -9,9 +9,24 @@ from __future__ import annotations
 
 from typing import Any
 
+MAX_MESSAGE = 600
+"""Characters of an error message at most: a longer one (a huge value quoted) keeps its
+first 420 and last 150 characters, so it still says what is wrong and how to fix it."""
+
 
 class PtcError(Exception):
-    """Base class of every error raised by ptc_ndof."""
+    """Base class of every error raised by ptc_ndof; its message is one line of at most
+    :data:`MAX_MESSAGE` characters."""
+
+    def __init__(self, *args: Any) -> None:
+        if len(args) == 1 and isinstance(args[0], str):
+            text = args[0]
+            if "\n" in text or "\r" in text or len(text) > MAX_MESSAGE:
+                text = " ".join(text[:100_000].split())
+            if len(text) > MAX_MESSAGE:
+                text = text[:420] + " … " + text[-150:]
+            args = (text,)
+        super().__init__(*args)
 
 
 class ParameterError(PtcError, ValueError):
@@ -56,6 +71,15 @@ class FloatingBaseError(RobotLoadError):
 class ResourceLimitError(PtcError, MemoryError):
     """A run, view, figure or file would need more memory (or a deeper tree, a bigger file)
     than the limit the user can raise (``PTC_NDOF_MAX_MEMORY``, see :mod:`ptc_ndof.limits`)."""
+
+
+class ObjectiveError(ParameterError):
+    """A tuning objective f(m, m0) raised or returned something that is not a real number."""
+
+
+class TimeLimitError(PtcError, TimeoutError):
+    """A run inside a sweep, a tune or a benchmark took longer than its wall-clock limit
+    (:mod:`ptc_ndof.support.deadline`): usually a user callable that hangs or is very slow."""
 
 
 class PtcWarning(UserWarning):

@@ -60,6 +60,9 @@ class Parser(argparse.ArgumentParser):
         super().__init__(*args, **kwargs)
 
     def error(self, message: str) -> Any:  # argparse's signature is NoReturn
+        message = " ".join(message[:2000].split())
+        if len(message) > 400:  # an option's value quoted whole: keep its start and end
+            message = message[:300] + " … " + message[-80:]
         self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
 
 
@@ -189,6 +192,18 @@ def guard_args(p: argparse.ArgumentParser) -> None:
         type=float,
         default=DivergenceGuard.max_error,
         help="divergence guard: stop a run when any |e1| exceeds this, rad",
+    )
+
+
+def time_limit_arg(p: argparse.ArgumentParser, what: str = "run") -> None:
+    """``--time-limit SECONDS``: the wall-clock limit of each run of a sweep, tune, benchmark."""
+    p.add_argument(
+        "--time-limit",
+        type=float,
+        default=None,
+        metavar="SECONDS",
+        help=f"wall-clock limit of each {what}: one still busy then (a hung --disturbance or "
+        "--reference) is a failed row naming it (default: $PTC_NDOF_RUN_TIME_LIMIT or 1800)",
     )
 
 

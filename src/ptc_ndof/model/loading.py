@@ -54,7 +54,7 @@ def robot_name(text: str) -> str:
 
 
 def _is_path(text: str) -> bool:
-    return text.endswith((".urdf", ".xml")) or "/" in text or "\\" in text or Path(text).exists()
+    return text.endswith((".urdf", ".xml")) or "/" in text or "\\" in text or _exists(text)
 
 
 def robot_label(spec: object) -> str:
@@ -206,6 +206,14 @@ def _unknown_robot(text: str) -> str:
         f"example-robot-data arm works too (e.g. {', '.join(others)}; `ptc-ndof robots` lists "
         "them all with their DOF), or give a path to a .urdf file"
     )
+
+
+def _exists(text: str) -> bool:
+    """Path(text).exists(), False for a name no file system accepts (too long, NUL byte)."""
+    try:
+        return Path(text).exists()
+    except (OSError, ValueError):
+        return False
 
 
 def _load_chain(text: str) -> Robot:

@@ -27,6 +27,7 @@ import numpy as np
 import pinocchio as pin
 
 from ptc_ndof.errors import JointMismatchError, ParameterError, RobotLoadError
+from ptc_ndof.model.mesh_paths import check_mesh_paths
 
 if TYPE_CHECKING:
     from ptc_ndof.model.registry import RobotCase
@@ -162,8 +163,23 @@ class Robot:
     ) -> Robot:
         """Load a URDF file (checked with yourdfpy first), optionally locking joints."""
         path = Path(path)
+        try:
+            path.stat()
+        except FileNotFoundError:
+            pass
+        except (OSError, ValueError) as exc:  # a name too long, a NUL byte, no permission
+            raise RobotLoadError(
+                f"URDF file {str(path)!r:.200} cannot be read: {type(exc).__name__}: "
+                f"{getattr(exc, 'strerror', None) or exc}; give a path to a .urdf file"
+            ) from exc
         if not path.is_file():
-            what = "is a directory, not a file" if path.is_dir() else "does not exist"
+            what = (
+                "is a directory, not a file"
+                if path.is_dir()
+                else "is not a regular file (a device, a pipe or a socket)"
+                if path.exists()
+                else "does not exist"
+            )
             raise RobotLoadError(
                 f"URDF file {str(path)!r} {what}; give a path to a .urdf file, a shipped "
                 "name (see `ptc-ndof robots`), an example-robot-data name, or chain:N"
@@ -179,6 +195,7 @@ class Robot:
             model = pin.buildModelFromUrdf(str(path))
         except Exception as exc:  # Pinocchio raises plain RuntimeError / ValueError
             raise RobotLoadError(f"Pinocchio could not build {str(path)!r}: {exc}") from exc
+        check_mesh_paths(path, dirs)  # before any mesh is read: in its package, a mesh file
         visual = _try_geometry(path, model, dirs, pin.GeometryType.VISUAL)
         collision = _try_geometry(path, model, dirs, pin.GeometryType.COLLISION)
         robot = cls(

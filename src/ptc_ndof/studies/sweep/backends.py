@@ -8,6 +8,7 @@ runs; every row is yielded as its batch finishes."""
 
 from __future__ import annotations
 
+import os
 import re
 from collections import deque
 from collections.abc import Callable, Generator, Iterator
@@ -16,8 +17,9 @@ from typing import Any
 from ptc_ndof.errors import MissingDependencyError, UnknownNameError
 from ptc_ndof.studies.sweep.grid import Task
 from ptc_ndof.studies.sweep.worker import failed_row, run_task, run_tasks
+from ptc_ndof.support.deadline import watch_parent
 
-__all__ = ["BACKENDS", "Backend", "get_backend"]
+__all__ = ["BACKENDS", "Backend", "get_backend", "process_pool"]
 
 Backend = Callable[[list[list[Task]], int, Any], Iterator[dict[str, Any]]]
 """``backend(batches, n_jobs, client)`` yields one row per task, in any order."""
@@ -40,10 +42,9 @@ def _run_processes(batches: list[list[Task]], n_jobs: int, client: Any) -> Itera
     pending = deque(batches)
     while pending:
         suspects = yield from _pool_pass(pending, n_jobs)
-        for task in (
-            t for batch in suspects for t in batch
-        ):  # alone in the pool: a crash now is this task's
-            future = _executor(n_jobs).submit(run_task, task)
+        # alone in the pool: a crash now is this task's
+        for task in (t for batch in suspects for t in batch):
+            future = process_pool(n_jobs).submit(run_task, task)
             try:
                 yield future.result()
             except BrokenProcessPool as exc:
@@ -68,13 +69,15 @@ def _exit_codes(exc: BaseException) -> str:
     return f"exit code {found.group(1)}" if found else type(exc).__name__
 
 
-def _executor(n_jobs: int) -> Any:
-    # joblib's own reusable loky executor (a new one if the last one broke): joblib.Parallel
-    # (tune, studies) reuses the same process-wide pool, and a bare loky executor lacks the
-    # memmapping state Parallel expects ('_temp_folder_manager').
+def process_pool(n_jobs: int) -> Any:
+    """joblib's reusable loky executor of ``n_jobs`` workers (a new one if the last broke),
+    whose workers exit when this process dies
+    (:func:`~ptc_ndof.support.deadline.watch_parent`, started as each worker starts)."""
+    # joblib's own executor, not a bare loky one: joblib.Parallel (studies) reuses the same
+    # process-wide pool and expects its memmapping state ('_temp_folder_manager').
     from joblib.executor import get_memmapping_executor
 
-    return get_memmapping_executor(n_jobs)
+    return get_memmapping_executor(n_jobs, initializer=watch_parent, initargs=(os.getpid(),))
 
 
 def _pool_pass(
@@ -85,7 +88,7 @@ def _pool_pass(
     from concurrent.futures import FIRST_COMPLETED, wait
     from concurrent.futures.process import BrokenProcessPool
 
-    executor = _executor(n_jobs)
+    executor = process_pool(n_jobs)
     flight: dict[Any, list[Task]] = {}
     broken: list[list[Task]] = []
     try:

@@ -8,13 +8,14 @@ import time
 from collections.abc import Mapping
 from typing import Any
 
-from ptc_ndof.errors import PtcError, SimulationDiverged
+from ptc_ndof.errors import PtcError, SimulationDiverged, TimeLimitError
 from ptc_ndof.model.loading import load_robot
 from ptc_ndof.plant import PlantParams, default_plant_params
 from ptc_ndof.scenario import BATCH_FIELDS, Scenario, run_batch
 from ptc_ndof.simulation import metrics
 from ptc_ndof.studies.sweep.cells import plain
 from ptc_ndof.studies.sweep.grid import Task
+from ptc_ndof.support.deadline import time_limit, watch_parent
 
 __all__ = ["batches", "failed_row", "run_task", "run_tasks"]
 
@@ -78,6 +79,7 @@ def run_tasks(tasks: list[Task]) -> list[dict[str, Any]]:
     and an "interrupted" row follows them (the sweep stops there and keeps the rows)."""
     if len(tasks) == 1:
         return [run_task(tasks[0])]
+    watch_parent(tasks[0].parent)
     start = time.perf_counter()
     scenarios: list[Scenario] = []
     interrupted: list[dict[str, Any]] = []
@@ -94,10 +96,13 @@ def run_tasks(tasks: list[Task]) -> list[dict[str, Any]]:
     variants = [_variant(scenarios[0], sc) for sc in scenarios]
     if any(v is None for v in variants) or len({id(t.guard) for t in tasks}) > 1:
         return [run_task(task) for task in tasks] + interrupted
+    limits = [t.time_limit for t in tasks if t.time_limit is not None]
+    limit = max(limits) if len(limits) == len(tasks) else None  # the runs step together
     try:
-        batch = run_batch(scenarios[0], [v or {} for v in variants], guard=tasks[0].guard)
-    except Exception:  # the same, for a batch that cannot be built
-        return [run_task(task) for task in tasks] + interrupted
+        with time_limit(limit, f"runs {tasks[0].index}-{tasks[-1].index}"):
+            batch = run_batch(scenarios[0], [v or {} for v in variants], guard=tasks[0].guard)
+    except Exception:  # a batch that cannot be built, or a hung callable (TimeLimitError):
+        return [run_task(task) for task in tasks] + interrupted  # found run by run
     share = (time.perf_counter() - start) / len(tasks)
     rows = []
     for i, task in enumerate(tasks):
@@ -132,8 +137,24 @@ def batches(tasks: list[Task], n_jobs: int) -> list[list[Task]]:
 
 
 def run_task(task: Task) -> dict[str, Any]:
-    """Run one task and return its row; never raises for a failing run."""
+    """Run one task and return its row; never raises for a failing run.
+
+    The run is bounded by ``task.time_limit``: a run (a user callable) still busy then is an
+    "error" row whose message names the function that was running.
+    """
+    watch_parent(task.parent)
     start = time.perf_counter()
+    try:
+        with time_limit(task.time_limit, f"run {task.index}"):
+            return _run(task, start)
+    except TimeLimitError as exc:  # raised again after the run's own handler caught it
+        row = failed_row(task, exc)
+        row.update(error=f"{type(exc).__name__}: {exc}", wall_time=time.perf_counter() - start)
+        return row
+
+
+def _run(task: Task, start: float) -> dict[str, Any]:
+    """The row of one task (:func:`run_task` without the time limit)."""
     row: dict[str, Any] = {
         "run": task.index,
         **task.values,
