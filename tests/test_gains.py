@@ -35,14 +35,15 @@ def test_suggest_gains_follow_the_documented_recipe() -> None:
     r = robot("panda")
     c, dt, rho, lam = 1.8, 1e-3, 0.5, 3.0
     g = suggest_gains(r, c, dt=dt, rho=rho, lam=lam)
-    delta = g["delta"]
+    delta = g.delta
+    assert "delta" not in g and g.c == c  # the bound is reported beside the parameters
     lemma1 = 1.2 * gain_threshold(delta, lam)
     assert np.all(g["k"] <= lemma1 + 1e-12)
     assert np.all(c * dt * g["k"] / g["eps"] <= rho + 1e-12)
     psi0 = actor_feature_norm()
     assert psi0 == pytest.approx(1.4231, abs=1e-4)
-    kappa = np.min(g["k"] / g["eps"])
-    assert g["eta_a"] == pytest.approx((c * kappa / 6.0) ** 2 / (c * psi0**2))
+    kappa = g["k"] / g["eps"]  # every joint's Actor loop gets the damping ratio ζ = 3
+    np.testing.assert_allclose(g["eta_a"], (c * kappa / 6.0) ** 2 / (c * psi0**2))
     assert np.all(g["W_bar"] * psi0 >= 2 * delta - 1e-9)
     robust = suggest_gains(r, c, actor=False)
     np.testing.assert_allclose(robust["k"], lemma1, rtol=1e-12)  # Lemma 1 holds for δ

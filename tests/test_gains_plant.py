@@ -67,7 +67,7 @@ def test_suggest_gains_for_a_scenario_and_for_a_known_bound() -> None:
     np.testing.assert_array_equal(g["torque_limit"], [15.0, 15.0])
     robot = ptc_ndof.load_robot("two-link")
     known = suggest_gains(robot, delta=[5.0, 3.0])
-    np.testing.assert_allclose(known["delta"], [5.0, 3.0])
+    np.testing.assert_allclose(known.delta, [5.0, 3.0])
     expected = np.minimum(1.2 * gain_threshold(np.array([5.0, 3.0]), 3.0), 0.5 * 0.05 / 1.8e-3)
     np.testing.assert_allclose(known["k"], expected)
     assert "reach_slope" not in known  # the old call's keys are unchanged

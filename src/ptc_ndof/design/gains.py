@@ -1,59 +1,47 @@
 """Picking gains for a new robot from a bound on the lumped uncertainty.
 
-With the nominal model (M0, C0, G0) the controller commands τ = rnea0(q, v, u), so the true arm
-accelerates by q'' = ABA_true(q, v, τ + d) and the sliding variable obeys
-s' = -u_rob - (l - l̂) with the *lumped uncertainty* (rad/s², per joint)
-
-    l(q, v, u, t) = ABA_true(q, v, rnea0(q, v, u) + d(t, v)) - u
-                  = [ABA_true(q, v, rnea0(q, v, u)) - u] + M_true(q)^-1 d(t, v).
-
-:func:`uncertainty_bound` estimates δ_i ≥ |l_i| by sampling: at ``samples`` instants t of the
-reference it takes the reference state (q_ref, v_ref) and ``perturbations`` random states in
-the box q_ref ± q_margin, v_ref ± v_margin, uses u = a_ref(t), and computes per joint
-
-    |ABA_true(q, v, rnea0(q, v, u)) - u|_i + |M_true(q)^-1 d(t, v)|_i
-
-with the plant's own friction and disturbance d(t, v) (N·m, :meth:`Plant.disturbance`;
-``disturbance="worst"`` replaces the second term by Σ_j |M_true^-1(q)|_ij d̄_j,
-d̄_j = s_j (b_v |v_j| + b_c + A), the worst sign pattern). δ_i is the maximum over the
-samples. The true model is the robot with the plant's payload; the nominal one is
-``robot.scaled(nominal_mass_scale)``. It is an estimate along the task (a sampled maximum),
-not a global bound.
-
-:func:`suggest_gains` turns δ into PTC-RLC parameters with Lemma 1's condition
-k > δ e^(λ/(2e)) (:func:`ptc_ndof.laws.reaching.gain_threshold`) and the limits of a sampled loop;
+:func:`suggest_gains` turns the bound δ of :mod:`~ptc_ndof.design.bound` (the lumped
+uncertainty l in acceleration and in command units, sampled along the task) into PTC-RLC
+parameters with Lemma 1's condition k > δ e^(λ/(2e))
+(:func:`ptc_ndof.laws.reaching.gain_threshold`) and the limits of a sampled loop;
 :func:`default_gains` is what :class:`~ptc_ndof.Scenario` uses when the user sets no gain.
 
 Given a built :class:`~ptc_ndof.simulation.world.World` or a :class:`~ptc_ndof.Scenario`
-(``uncertainty_bound(world)``, ``suggest_gains(scenario=...)``) both sample the world's *own*
-true plant, whatever ``Scenario.world()`` makes of it (another URDF as the truth, a user
-disturbance, MuJoCo's joint physics): l = plant.acceleration(q, v, rnea0(q, v, u), t) - u, with the
-plant's own
-``acceleration``, and the acceleration ratio c (how much of a commanded acceleration reaches
-the arm, the nominal mass scale on the paper's case) is measured on that plant too
-(:func:`acceleration_ratio`). A user who only knows a bound passes ``delta=`` (rad/s², one
-number or one per joint) instead.
+(``suggest_gains(scenario=...)``) the design samples the world's *own* true plant, whatever
+``Scenario.world()`` makes of it (another URDF as the truth, a user disturbance, MuJoCo's joint
+physics), and measures the acceleration ratio c (how much of a commanded acceleration reaches
+the arm, the nominal mass scale on the paper's case) there too
+(:func:`~ptc_ndof.design.bound.acceleration_ratio`). A user who only knows a bound passes
+``delta=`` (rad/s², one number or one per joint) instead.
+
+What it returns is a :class:`Gains` mapping: controller parameters only, so it passes straight
+to ``Scenario(controller_params=...)``, with the bound δ it was designed for as ``.delta``.
 """
 
 from __future__ import annotations
 
-import math
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from typing import Any, cast
 
 import numpy as np
-import pinocchio as pin
 
+from ptc_ndof.design.bound import (
+    acceleration_ratio,
+    is_world,
+    lumped_uncertainty,
+    uncertainty_bound,
+)
 from ptc_ndof.errors import ParameterError
 from ptc_ndof.laws.reaching import gain_threshold, sampled_slope_limit
 from ptc_ndof.model.robot import Robot
 from ptc_ndof.model.urdf_guard import check_mass_matrix
-from ptc_ndof.plant import Plant, PlantParams, default_plant_params
-from ptc_ndof.simulation.references import Reference, RefTriple, make_reference
+from ptc_ndof.plant import PlantParams
+from ptc_ndof.simulation.references import Reference, RefTriple
 from ptc_ndof.simulation.world import World, WorldSource, as_world
 from ptc_ndof.support import validation
 
 __all__ = [
+    "Gains",
     "acceleration_ratio",
     "actor_feature_norm",
     "default_gains",
@@ -63,231 +51,21 @@ __all__ = [
 ]
 
 
-def _sample_states(
-    robot: Robot,
-    reference: Reference,
-    duration: float,
-    samples: int,
-    perturbations: int,
-    q_margin: float,
-    v_margin: float,
-    seed: int,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Joint angles, velocities and reference accelerations, each (S, nv)."""
-    t = np.linspace(0.0, duration, samples)
-    q_ref, v_ref, a_ref = reference.sample(t)
-    rng = np.random.default_rng(seed)
-    reps = 1 + perturbations
-    angles = np.repeat(q_ref, reps, axis=0)
-    v = np.repeat(v_ref, reps, axis=0)
-    a = np.repeat(a_ref, reps, axis=0)
-    noisy = np.ones(angles.shape[0], dtype=bool)
-    noisy[::reps] = False  # the first copy of every instant is the reference state itself
-    box = rng.uniform(-1.0, 1.0, size=(2, int(noisy.sum()), robot.nv))
-    angles[noisy] += q_margin * box[0]
-    v[noisy] += v_margin * box[1]
-    if robot.is_euclidean:
-        lo, hi = robot.position_limits
-        angles = np.clip(angles, lo, hi)
-    return angles, v, a
+class Gains(dict[str, Any]):
+    """Controller parameters (a plain dict of them) and the bound they were designed for.
 
-
-def lumped_uncertainty(
-    true_model: pin.Model,
-    nominal_model: pin.Model,
-    q: np.ndarray,
-    v: np.ndarray,
-    u: np.ndarray,
-) -> np.ndarray:
-    """Model part of l: ABA_true(q, v, rnea0(q, v, u)) - u, rad/s² (nv,).
-
-    Args:
-        true_model: The plant's model (true masses, payload included).
-        nominal_model: The controller's model.
-        q: (nq,) configuration. v: (nv,) velocity. u: (nv,) commanded acceleration.
+    Attributes:
+        delta: (n,) rad/s², the lumped-uncertainty bound δ of the design (not a parameter).
+        c: -, the acceleration ratio the design used.
     """
-    tau = pin.rnea(nominal_model, nominal_model.createData(), q, v, u)
-    return pin.aba(true_model, true_model.createData(), q, v, tau) - u
 
+    def __init__(self, params: Mapping[str, Any], delta: np.ndarray, c: float) -> None:
+        super().__init__(params)
+        self.delta = np.asarray(delta, dtype=float)
+        self.c = float(c)
 
-def _plant_samples(
-    plant: Plant,
-    nominal: Robot,
-    reference: Reference,
-    duration: float,
-    samples: int,
-    perturbations: int,
-    q_margin: float,
-    v_margin: float,
-    seed: int,
-) -> list[tuple[float, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]]:
-    """(t, q, v, u, tau, a_true) at every sample: tau = rnea0(q, v, u),
-    a_true = plant.acceleration(q, v, tau, t)."""
-    robot = plant.robot
-    angles, v, u = _sample_states(
-        robot, reference, duration, samples, perturbations, q_margin, v_margin, seed
-    )
-    q = angles if robot.is_euclidean else robot.angles_to_q(angles)
-    model, data = nominal.model, nominal.model.createData()
-    times = np.repeat(np.linspace(0.0, duration, samples), 1 + perturbations)
-    out = []
-    for ti, qi, vi, ui in zip(times.tolist(), q, v, u, strict=True):
-        tau = pin.rnea(model, data, qi, vi, ui)
-        out.append((ti, qi, vi, ui, tau, np.asarray(plant.acceleration(qi, vi, tau, ti), float)))
-    return out
-
-
-def _world_bound(
-    world: World,
-    samples: int,
-    perturbations: int,
-    q_margin: float,
-    v_margin: float,
-    seed: int,
-    parts: bool,
-) -> np.ndarray | tuple[np.ndarray, np.ndarray]:
-    """δ of :func:`uncertainty_bound` on the world's own plant (generic: its acceleration)."""
-    plant = world.plant
-    rows = _plant_samples(
-        plant,
-        world.nominal,
-        world.reference,
-        world.duration,
-        samples,
-        perturbations,
-        q_margin,
-        v_margin,
-        seed,
-    )
-    total = np.zeros(plant.n)
-    model_part = np.zeros(plant.n)
-    dist_part = np.zeros(plant.n)
-    data = plant.model.createData()
-    for _t, q, v, u, tau, a_true in rows:
-        np.maximum(total, np.abs(a_true - u), out=total)
-        if parts:  # the plant's rigid-body model alone vs everything else it adds
-            a_model = pin.aba(plant.model, data, q, v, tau)
-            np.maximum(model_part, np.abs(a_model - u), out=model_part)
-            np.maximum(dist_part, np.abs(a_true - a_model), out=dist_part)
-    return (model_part, dist_part) if parts else total
-
-
-def acceleration_ratio(world: World | WorldSource, *, samples: int = 20, seed: int = 0) -> float:
-    """c: the largest diagonal entry of ∂q̈_true/∂u over samples of the task, measured on the
-    world's own plant (u: the acceleration handed to rnea0; a Scenario is built first). 1.8
-    on the paper's case (nominal masses 1.8 × true: M_true⁻¹ M0 = 1.8 I); it sets the
-    sampled-loop limits."""
-    world = as_world(world)
-    plant, nominal = world.plant, world.nominal
-    rows = _plant_samples(
-        plant, nominal, world.reference, world.duration, samples, 0, 0.0, 0.0, seed
-    )
-    model, data = nominal.model, nominal.model.createData()
-    c = 0.0
-    for t, q, v, u, _tau, a_true in rows:
-        for i in range(plant.n):
-            du = u.copy()
-            du[i] += 1.0
-            tau = pin.rnea(model, data, q, v, du)
-            c = max(c, float(np.asarray(plant.acceleration(q, v, tau, t))[i] - a_true[i]))
-    if not c > 0:
-        raise ParameterError(
-            "the plant does not accelerate under a commanded acceleration "
-            "(∂q̈/∂u ≤ 0); check the true robot's inertias"
-        )
-    return c
-
-
-def _is_world(obj: object) -> bool:
-    """A World, or something that builds one (a Scenario)."""
-    return isinstance(obj, (World, WorldSource))
-
-
-def uncertainty_bound(
-    robot: Robot | World | WorldSource,
-    nominal_mass_scale: float = 1.8,
-    plant_params: PlantParams | None = None,
-    reference: str | Reference | Callable[[float], RefTriple] = "sine",
-    *,
-    duration: float = 2.0 * math.pi,
-    samples: int = 100,
-    perturbations: int = 4,
-    q_margin: float = 0.2,
-    v_margin: float = 0.5,
-    seed: int = 0,
-    disturbance: str = "sampled",
-    parts: bool = False,
-) -> np.ndarray | tuple[np.ndarray, np.ndarray]:
-    """Per-joint estimate δ_i of max |l_i| along a reference (see the module docstring).
-
-    Args:
-        robot: The true robot (as loaded; the plant's payload is added here), or a
-            built :class:`~ptc_ndof.simulation.world.World` (or a :class:`~ptc_ndof.Scenario`,
-            built first): then δ is sampled on the world's plant, over its duration,
-            reference and nominal model (the arguments nominal_mass_scale, plant_params, reference,
-            duration and disturbance are the
-            scenario's; with ``parts`` the model part is the plant's rigid-body model alone).
-        nominal_mass_scale: Nominal masses = this × true masses.
-        plant_params: Friction / disturbance / payload (None: the robot's default plant).
-        reference: Name, Reference or callable (as for :func:`~ptc_ndof.make_reference`).
-        duration: s, the reference is sampled on [0, duration] (default one period of the
-            1 rad/s default sine).
-        samples: Number of instants.
-        perturbations: Random states per instant in the box q_ref ± q_margin,
-            v_ref ± v_margin (joint angles clipped to the position limits).
-        q_margin: rad, position margin (default 0.2: the default initial offset).
-        v_margin: rad/s, velocity margin.
-        seed: Seed of the random perturbations.
-        disturbance: "sampled" (the plant's d(t, v) at the sample) or "worst" (every term of
-            d at its bound with the worst sign, through |M^-1|).
-        parts: Also return the two parts separately.
-
-    Returns:
-        δ (nv,) in rad/s², or with ``parts`` the pair (model part, disturbance part), each the
-        per-joint maximum over samples (δ ≤ their sum; δ is the maximum of the sum).
-
-    Raises:
-        ParameterError: for non-positive sample counts, durations or negative margins.
-    """
-    validation.integer("samples", samples, 1)
-    validation.integer("perturbations", perturbations, 0)
-    validation.positive_scalar("duration", duration, "s")
-    validation.nonnegative_scalar("q_margin", q_margin, "rad")
-    validation.nonnegative_scalar("v_margin", v_margin, "rad/s")
-    if disturbance not in ("sampled", "worst"):
-        raise ParameterError(f"disturbance must be 'sampled' or 'worst', got {disturbance!r}")
-    if _is_world(robot):
-        world = as_world(robot)  # type: ignore[arg-type]
-        return _world_bound(world, samples, perturbations, q_margin, v_margin, seed, parts)
-    assert isinstance(robot, Robot)
-    params = plant_params or default_plant_params(robot)
-    plant = Plant(robot, params, dt=1e-3)  # only for the true model and the scaled d̄
-    true_model = plant.model
-    nominal_model = robot.scaled(nominal_mass_scale).model
-    ref = make_reference(reference, robot)
-    angles, v, u = _sample_states(
-        robot, ref, duration, samples, perturbations, q_margin, v_margin, seed
-    )
-    q = angles if robot.is_euclidean else robot.angles_to_q(angles)
-    data_true, data_nom = true_model.createData(), nominal_model.createData()
-    model_part = np.zeros(robot.nv)
-    dist_part = np.zeros(robot.nv)
-    total = np.zeros(robot.nv)
-    times = np.repeat(np.linspace(0.0, duration, samples), 1 + perturbations)
-    for ti, qi, vi, ui in zip(times, q, v, u, strict=True):
-        tau = pin.rnea(nominal_model, data_nom, qi, vi, ui)
-        l_model = np.abs(pin.aba(true_model, data_true, qi, vi, tau) - ui)
-        minv = pin.computeMinverse(true_model, data_true, qi)
-        minv = np.triu(minv) + np.triu(minv, 1).T
-        if disturbance == "worst":
-            d_bar = plant.viscous * np.abs(vi) + plant.coulomb + plant.amplitude
-            l_dist = np.abs(minv) @ d_bar
-        else:
-            l_dist = np.abs(minv @ plant.disturbance(float(ti), vi))
-        np.maximum(model_part, l_model, out=model_part)
-        np.maximum(dist_part, l_dist, out=dist_part)
-        np.maximum(total, l_model + l_dist, out=total)
-    return (model_part, dist_part) if parts else total
+    def __reduce__(self) -> Any:  # pickles with its attributes (sweeps ship it to workers)
+        return (Gains, (dict(self), self.delta, self.c))
 
 
 def actor_feature_norm(nodes: int = 5, width: float = 0.4, grid_range: float = 1.0) -> float:
@@ -322,7 +100,7 @@ def suggest_gains(
     actor: bool = True,
     robust: bool | None = None,
     **bound_kw: Any,
-) -> dict[str, Any]:
+) -> Gains:
     """PTC-RLC / Baseline parameters for ``robot`` from :func:`uncertainty_bound`.
 
     Recipe (c = nominal_mass_scale: a commanded acceleration reaches the arm multiplied by c;
@@ -342,14 +120,17 @@ def suggest_gains(
        Actor carries the rest of l, and Lemma 1 holds for the residual |l - l̂| up to
        k_i e^(-λ/(2e)) / margin.
     4. Actor (``actor=True``): near s = 0 the Actor is an integrator of s with gain
-       c η_a ψ0², so s'' + c κ s' + c η_a ψ0² s = -l'. η_a = (c κ_min / (2 ζ))² / (c ψ0²)
-       gives that loop the damping ratio ζ (3: overdamped); a larger η_a follows a faster l.
-    5. Weight bound: W̄_i = max(W_bar, 2 δ_i / ψ0), so the Actor can represent all of l.
+       c η_a ψ0², so s_i'' + c κ_i s_i' + c η_a,i ψ0² s_i = -l_i'. Per joint,
+       η_a,i = (c κ_i / (2 ζ))² / (c ψ0²) gives that loop the damping ratio ζ (3: overdamped);
+       a larger η_a follows a faster l. (One number when every joint's is the same.)
+    5. Weight bound: W̄_i = max(W_bar, 2 δ_i / ψ0), so the Actor can represent all of l
+       (δ in command units where the plant answers less than the nominal model expects:
+       :mod:`~ptc_ndof.design.bound`).
 
     With a ``scenario`` the design knows its plant: δ is sampled on the scenario's own true
-    plant (:func:`uncertainty_bound` of the scenario), c is measured there
-    (:func:`acceleration_ratio`) instead of taken as the mass scale, dt is the scenario's,
-    and two sampled-loop guards are added:
+    plant (:func:`uncertainty_bound` of the scenario), c is measured there (the largest
+    eigenvalue of the plant's input gain, :func:`acceleration_ratio`) instead of taken as the
+    mass scale, dt is the scenario's, and two sampled-loop guards are added:
 
     6. Reaching cap: ``reach_slope`` = 1 / (c dt)
        (:func:`ptc_ndof.laws.reaching.sampled_slope_limit`): one step of the reaching term alone can
@@ -376,20 +157,20 @@ def suggest_gains(
 
     Returns:
         Keyword arguments for :class:`~ptc_ndof.controllers.PTCParams` (``k``, ``eps`` and
-        ``W_bar`` as (n,) arrays; ``lam``, ``eta_a`` scalars), plus ``"delta"``: the bound δ,
-        which is not a parameter (pop it before passing the dict to a controller or to
-        ``Scenario.with_params``).
+        ``W_bar`` as (n,) arrays; ``lam`` a number, ``eta_a`` a number or (n,)) as a
+        :class:`Gains` mapping,
+        whose ``.delta`` is the bound δ (not a parameter) and ``.c`` the acceleration ratio.
 
     Example::
 
         gains = suggest_gains(load_robot("panda"))
-        delta = gains.pop("delta")
-        result = Scenario(robot="panda").with_params(**gains).run()
+        gains.delta                                   # rad/s², per joint
+        result = Scenario(robot="panda", controller_params=gains).run()
 
     Raises:
         ParameterError: for impossible recipe constants.
     """
-    if scenario is None and _is_world(robot):
+    if scenario is None and is_world(robot):
         robot, scenario = None, robot
     world = None if scenario is None else as_world(scenario)
     if world is not None:
@@ -433,13 +214,14 @@ def suggest_gains(
     else:
         k = np.minimum(k_lemma1, rho * eps / (c * dt))
         eps_i = np.full(robot.nv, float(eps))
-    gains: dict[str, Any] = {"k": k, "eps": eps_i, "lam": float(lam), "delta": delta}
+    gains: dict[str, Any] = {"k": k, "eps": eps_i, "lam": float(lam)}
     if actor:
         psi0 = actor_feature_norm()
-        kappa = float(np.min(k / eps_i))
-        gains["eta_a"] = float((c * kappa / (2.0 * zeta)) ** 2 / (c * psi0**2))
+        eta_a = (c * k / eps_i / (2.0 * zeta)) ** 2 / (c * psi0**2)
+        uniform = bool(np.allclose(eta_a, eta_a[0], rtol=1e-12, atol=0.0))
+        gains["eta_a"] = float(eta_a[0]) if uniform else eta_a
         gains["W_bar"] = np.maximum(W_bar, 2.0 * delta / psi0)
-    return {**gains, **extra}
+    return Gains({**gains, **extra}, delta, c)
 
 
 def default_gains(
@@ -473,8 +255,9 @@ def default_gains(
     cls = controller_class(controller)
     if not cls.uses_reaching_law or robot.case.paper_case:
         return {}
-    gains = suggest_gains(robot, nominal_mass_scale, plant_params, reference, dt=dt, actor=True)
-    gains.pop("delta")
+    gains = dict(
+        suggest_gains(robot, nominal_mass_scale, plant_params, reference, dt=dt, actor=True)
+    )
     if not getattr(make_params(cls.Params, dict(cls.defaults)), "actor", False):
         gains.pop("eta_a")
         gains.pop("W_bar")
