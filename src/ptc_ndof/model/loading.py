@@ -52,13 +52,15 @@ def robot_label(spec: object) -> str:
 _CACHE_SIZE = 32  # robots kept (least recently used dropped first)
 _cache: OrderedDict[Hashable, tuple[Robot, list[warnings.WarningMessage]]] = OrderedDict()
 _cache_lock = threading.Lock()
-_warned: dict[object, object] = {}  # warn_explicit's registry: a repeated warning shows once
+_warned: dict[
+    str | tuple[str, type[Warning], int], int
+] = {}  # warn_explicit's registry: a repeated warning shows once
 
 
 def _rewarn(w: warnings.WarningMessage) -> None:
     """Issue a recorded warning again, once per message under the default filter."""
     warnings.warn_explicit(
-        w.message, w.category, w.filename, w.lineno, module=__name__, registry=_warned
+        str(w.message), w.category, w.filename, w.lineno, module=__name__, registry=_warned
     )
 
 

@@ -33,18 +33,16 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from ptc_ndof.design.feasibility import precheck, warn_if_infeasible
-from ptc_ndof.design.guards import designed_start, sampled_loop_guards
+from ptc_ndof.design.guards import sampled_loop_guards
 from ptc_ndof.errors import MissingDependencyError, ParameterError
 from ptc_ndof.simulation.loop import DivergenceGuard
 from ptc_ndof.studies.tune.objective import OBJECTIVES, evaluate, objective_function, window_start
 from ptc_ndof.studies.tune.runner import BACKENDS, check_backend, executor
-from ptc_ndof.studies.tune.space import SPACES, Range, search_space
+from ptc_ndof.studies.tune.space import SPACES, Range, Space, search_space
 from ptc_ndof.support import validation
 
 if TYPE_CHECKING:
-    from ptc_ndof.controllers import Controller
     from ptc_ndof.scenario import Built, Scenario
-    from ptc_ndof.simulation.world import World
 
 __all__ = ["BACKENDS", "OBJECTIVES", "SPACES", "TUNING_GUARD", "Range", "TuneResult", "tune"]
 
@@ -146,23 +144,19 @@ def _optuna() -> Any:
     return optuna
 
 
-def _first_trial(
-    world: World, controller: Controller, space: dict[str, Range], given: Mapping[str, Any]
-) -> dict[str, float]:
-    """The designer's start (:func:`ptc_ndof.design.guards.designed_start`) clipped into the
-    space; a range the user did not give is widened first to hold it."""
-    first = {}
-    for name, value in designed_start(world, controller, space).items():
-        rng = space[name]
-        if name not in given and rng.log:
-            space[name] = Range(min(rng.low, value / 2), max(rng.high, value * 2), True)
-        first[name] = float(np.clip(value, space[name].low, space[name].high))
-    return first
+def _first_trial(space: Space) -> dict[str, float]:
+    """The designer's start (:mod:`ptc_ndof.design.ranges`), clipped into the space (a user's
+    range may not hold it)."""
+    return {
+        name: float(np.clip(value, space[name].low, space[name].high))
+        for name, value in space.start.items()
+        if name in space
+    }
 
 
-def _defaults_of(built: Built, space: Mapping[str, Range]) -> dict[str, Any]:
+def _defaults_of(built: Built, space: Space) -> dict[str, Any]:
     params = built.controller.params
-    return {name: _plain(np.asarray(getattr(params, name))) for name in space}
+    return {name: _plain(np.asarray(getattr(params, name))) for name in space.targets}
 
 
 def tune(
@@ -218,7 +212,7 @@ def tune(
     report = precheck(world.plant, world.reference, world.duration)  # once, not per trial
     if report is not None:
         warn_if_infeasible(report, stacklevel=2)
-    ranges = search_space(built.controller, scenario, dict(space or {}), fixed)
+    ranges = search_space(built.controller, world, dict(space or {}), fixed)
     guards = sampled_loop_guards(
         world, built.controller, set(scenario.controller_params) | set(fixed)
     )
@@ -227,7 +221,7 @@ def tune(
         seed=int(seed), n_startup_trials=min(10, max(4, trials // 3))
     )
     study = optuna.create_study(direction="minimize", sampler=sampler)
-    first = _first_trial(world, built.controller, ranges, dict(space or {}))
+    first = _first_trial(ranges)
     if first:
         study.enqueue_trial(first)
     rows: list[dict[str, Any]] = []
@@ -242,7 +236,10 @@ def tune(
                 }
                 for t in asked
             ]
-            batch = [(scenario.with_params(**guards, **fixed, **v), guard, t_start) for v in values]
+            batch = [
+                (scenario.with_params(**guards, **fixed, **ranges.params(v)), guard, t_start)
+                for v in values
+            ]
             if not m0:  # the defaults' run joins the first batch
                 batch.append((scenario, guard, t_start))
             results = run(evaluate, batch)
@@ -310,7 +307,7 @@ def _tell(
 def _result(
     scenario: Scenario,
     built: Built,
-    ranges: dict[str, Range],
+    ranges: Space,
     guards: dict[str, Any],
     fixed: dict[str, Any],
     rows: list[dict[str, Any]],
@@ -324,7 +321,7 @@ def _result(
     good = [r for r in rows if math.isfinite(r["objective"])]
     best = min(good, key=lambda r: r["objective"]) if good else None
     if best is not None and best["objective"] <= default_objective:
-        params = {**{k: best[k] for k in ranges}, **guards, **fixed}
+        params = {**ranges.params({k: best[k] for k in ranges}), **guards, **fixed}
         found, metrics, source = best["objective"], best, f"trial {best['trial']}"
     else:
         params = {**_defaults_of(built, ranges), **fixed}

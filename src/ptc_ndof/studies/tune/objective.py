@@ -3,17 +3,34 @@
 :func:`evaluate` runs one trial's scenario (in a worker process) and returns its metrics;
 it never raises: a diverged or failed run comes back with ``status`` "diverged" or "error".
 Besides :func:`ptc_ndof.simulation.metrics.summary` it records, over the *tuning window*
-(t ≥ Tc for a law with a predefined time when Tc < 0.8 × duration, else the second half of the run):
+(t ≥ Tc when Tc < 0.8 × duration, else the second half of the run; the same window for every
+controller, so every law is scored on the same stretch of the task):
 
 - ``ss_rms``, ``ss_max``: RMS and max of ‖e1‖ over the window, rad (``e_max_after_Tc`` is
   ``ss_max`` under its README name);
 - ``peak_ratio``: max over joints of max_t |τ_i| / τ_lim,i for the joints with a finite effort
-  limit (the plant's; NaN when none is finite).
+  limit (the plant's; NaN when none is finite), of the torque the actuators deliver: on a
+  plant that saturates a command beyond the limit reaches the arm at the limit (P ≤ 1), and
+  ``saturation`` counts how often the law asked for more. So a law that clips its own command
+  (a ``torque_limit`` parameter) and one the plant clips are scored alike.
 
-The default objective (``"balanced"``), with the subscript 0 for the defaults' run on the
-same scenario (the yardstick; 1e-2 rad, 100 N·m/s and 100 N·m if the defaults failed):
+The default objective (``"balanced"``, :class:`Balanced`), with the subscript 0 for the
+defaults' run on the same scenario (the yardstick; 1e-2 rad, 100 N·m/s and 100 N·m if the
+defaults failed):
 
-    J = ss_rms / ss_rms₀ + 0.05 · TV / TV₀ + 2 · saturation + 0.5 · max(0, P - 1)
+    J = ss_rms / ss_rms₀ + w_tv · TV / TV₀ + 2 · saturation + w_peak · max(0, P - 1)
+
+(w_tv = 0.05, w_peak = 0.5). Its error and effort terms are ratios to the defaults, so the same
+weights trade error for effort differently for a law whose defaults are weak (a 0.67 rad
+default makes any error under 0.01 rad nearly free, any torque variation expensive).
+``"trade-off"`` (:class:`TradeOff`) scores on a log scale instead,
+
+    J = ln(ss_rms / ss_rms₀) + e · ln(TV / TV₀) + 2 · saturation + 0.5 e · max(0, P - 1)
+
+where the defaults only shift J by a constant: every law is scored by the same exchange rate,
+a factor 10 in error against a factor 10^(1/e) in torque variation (e = 1: ten for ten).
+The benchmark tunes every controller with it; ``TradeOff(effort=e)`` for several e traces a
+Pareto front (:mod:`ptc_ndof.studies.pareto`).
 
 with TV the torque total variation per second, ``saturation`` the share of commanded samples
 beyond the plant's effort limits, and P = ``peak_ratio`` (or peak τ / peak τ₀ when no limit
@@ -27,6 +44,7 @@ import math
 import time
 import warnings
 from collections.abc import Callable, Mapping
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -34,7 +52,14 @@ import numpy as np
 from ptc_ndof.errors import PtcError, SimulationDiverged, UnknownNameError
 from ptc_ndof.simulation import metrics
 
-__all__ = ["OBJECTIVES", "evaluate", "objective_function", "window_start"]
+__all__ = [
+    "OBJECTIVES",
+    "Balanced",
+    "TradeOff",
+    "evaluate",
+    "objective_function",
+    "window_start",
+]
 
 FALLBACK = {"ss_rms": 1e-2, "torque_tv": 100.0, "peak_torque": 100.0}
 """Yardsticks when the defaults' own run failed."""
@@ -42,13 +67,9 @@ FALLBACK = {"ss_rms": 1e-2, "torque_tv": 100.0, "peak_torque": 100.0}
 
 def window_start(scenario: Any) -> float:
     """Start of the tuning window, s (see the module docstring)."""
-    from ptc_ndof.controllers import controller_class
-
     duration = float(scenario.duration)
     Tc = float(scenario.Tc)
-    if controller_class(scenario.controller).takes_Tc and Tc < 0.8 * duration:
-        return Tc
-    return 0.5 * duration
+    return Tc if Tc < 0.8 * duration else 0.5 * duration
 
 
 def _peak_ratio(result: Any) -> float:
@@ -57,7 +78,10 @@ def _peak_ratio(result: Any) -> float:
     finite = np.isfinite(lim)
     if result.tau.size == 0 or not finite.any():
         return math.nan
-    return float(np.max(np.max(np.abs(result.tau[:, finite]), axis=0) / lim[finite]))
+    ratio = float(np.max(np.max(np.abs(result.tau[:, finite]), axis=0) / lim[finite]))
+    plant = result.meta.get("plant") or {}
+    saturates = bool(plant.get("saturate")) or plant.get("torque_limit") is not None
+    return min(ratio, 1.0) if saturates else ratio
 
 
 def measure(result: Any, t_start: float) -> dict[str, Any]:
@@ -103,17 +127,47 @@ def _scale(m0: Mapping[str, Any], key: str) -> float:
     )
 
 
-def balanced(m: Mapping[str, Any], m0: Mapping[str, Any]) -> float:
-    """The default objective (module docstring)."""
+def _peak(m: Mapping[str, Any], m0: Mapping[str, Any]) -> float:
+    """P: the peak ratio, or the peak over the defaults' when no limit is finite."""
     peak = m["peak_ratio"]
-    if not math.isfinite(peak):
-        peak = m["peak_torque"] / _scale(m0, "peak_torque")
-    return (
-        m["ss_rms"] / _scale(m0, "ss_rms")
-        + 0.05 * m["torque_tv"] / _scale(m0, "torque_tv")
-        + 2.0 * m["saturation"]
-        + 0.5 * max(0.0, peak - 1.0)
-    )
+    return peak if math.isfinite(peak) else m["peak_torque"] / _scale(m0, "peak_torque")
+
+
+@dataclass(frozen=True)
+class Balanced:
+    """The default objective (module docstring)."""
+
+    tv_weight: float = 0.05
+    peak_weight: float = 0.5
+
+    def __call__(self, m: Mapping[str, Any], m0: Mapping[str, Any]) -> float:
+        return (
+            m["ss_rms"] / _scale(m0, "ss_rms")
+            + self.tv_weight * m["torque_tv"] / _scale(m0, "torque_tv")
+            + 2.0 * m["saturation"]
+            + self.peak_weight * max(0.0, _peak(m, m0) - 1.0)
+        )
+
+
+@dataclass(frozen=True)
+class TradeOff:
+    """The log-scale objective (module docstring): ``effort`` e is the exchange rate."""
+
+    effort: float = 1.0
+
+    def __call__(self, m: Mapping[str, Any], m0: Mapping[str, Any]) -> float:
+        error, tv = m["ss_rms"] / _scale(m0, "ss_rms"), m["torque_tv"] / _scale(m0, "torque_tv")
+        if not (error > 0 and tv > 0):
+            return math.nan  # a trial without error or torque is not a trial
+        return (
+            math.log(error)
+            + self.effort * math.log(tv)
+            + 2.0 * m["saturation"]
+            + 0.5 * self.effort * max(0.0, _peak(m, m0) - 1.0)
+        )
+
+
+balanced = Balanced()
 
 
 def tracking(m: Mapping[str, Any], m0: Mapping[str, Any]) -> float:
@@ -124,6 +178,7 @@ def tracking(m: Mapping[str, Any], m0: Mapping[str, Any]) -> float:
 OBJECTIVES: dict[str, Callable[[Mapping[str, Any], Mapping[str, Any]], float]] = {
     "balanced": balanced,
     "tracking": tracking,
+    "trade-off": TradeOff(),
 }
 """Named objectives (``tune(objective=...)``, ``ptc-ndof tune --objective``)."""
 

@@ -1,25 +1,35 @@
-"""What the tuner searches: one log-scaled range per gain, per controller class.
+"""What the tuner searches: the designer's ranges (:mod:`ptc_ndof.design.ranges`), as Optuna
+ranges, with the user's overrides.
 
-:data:`SPACES` maps a controller *class* to a function ``(params, scenario) -> {name: Range}``
-that reads the centre of each range from the controller's resolved parameters (the
-scenario's defaults: Table 1 on the paper's case, :func:`ptc_ndof.suggest_gains` elsewhere).
-A subclass uses its nearest registered base class (the Baseline is a PTC-RLC; without the
-Actor, η_a and W̄ are not searched). Per-joint gains are searched as one number applied to
-every joint, centred on the largest joint's value.
+Every controller class has a search design that follows from the world (the lumped-uncertainty
+bound δ, the acceleration ratio c, the control period): PTC-RLC around
+:func:`ptc_ndof.suggest_gains`, PT-SMC's and NTSMC's switching gains above δ, CT-PD and CT-PID
+by the natural frequency and damping of their closed loop, Slotine–Li by Λ, K_D and Γ. A
+subclass uses its nearest registered base class (the Baseline is a PTC-RLC; without the Actor,
+η_a and W̄ are not searched). Per-joint gains are searched as one number applied to every joint.
+
+CT-PD and CT-PID search (ω, ζ[, α]), not their gains: :meth:`Space.params` maps a trial's
+values to kp, kd (ki). A user range or fixed value for one of those gains searches the gains
+themselves instead, over the box the pole ranges span.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Mapping
-from typing import Any, NamedTuple
+from collections.abc import Mapping
+from typing import TYPE_CHECKING, Any, NamedTuple
 
-import numpy as np
-
-from ptc_ndof.controllers import CTPD, CTPID, NTSMC, PTCRLC, PTSMC, SlotineLi
+from ptc_ndof.design.ranges import DESIGNS, Transform, search_design
 from ptc_ndof.errors import ParameterError
 
-__all__ = ["SPACES", "Range", "search_space"]
+if TYPE_CHECKING:
+    from ptc_ndof.controllers import Controller
+    from ptc_ndof.simulation.world import World
+
+__all__ = ["SPACES", "Range", "Space", "search_space"]
+
+SPACES = DESIGNS
+"""Controller class → its search design (add an entry for a new law)."""
 
 
 class Range(NamedTuple):
@@ -30,81 +40,72 @@ class Range(NamedTuple):
     log: bool = True
 
 
-def _centre(value: Any) -> float:
-    return float(np.max(np.asarray(value, dtype=float)))
+class Space(dict[str, Range]):
+    """The searched ranges by name, the designed start, and the map to the controller's
+    parameters.
 
+    Attributes:
+        start: Designed first trial by searched name.
+        transform: The design's searched values → parameters (None: the names are
+            parameters); names it does not read pass through as parameters.
+    """
 
-def _around(params: Any, spec: Mapping[str, tuple[float, float]]) -> dict[str, Range]:
-    """name → [centre / down, centre · up] for each (down, up) factor pair."""
-    return {
-        name: Range(_centre(getattr(params, name)) / down, _centre(getattr(params, name)) * up)
-        for name, (down, up) in spec.items()
-    }
+    def __init__(
+        self,
+        ranges: Mapping[str, Range],
+        start: Mapping[str, float] | None = None,
+        transform: Transform | None = None,
+    ) -> None:
+        super().__init__(ranges)
+        self.start = dict(start or {})
+        self.transform = transform
+        self._inputs = frozenset(ranges) if transform is not None else frozenset()
 
+    def params(self, values: Mapping[str, float]) -> dict[str, Any]:
+        """The controller parameters of one trial's searched ``values``."""
+        out = {k: v for k, v in values.items() if k not in self._inputs}
+        if self.transform is not None:
+            out.update(self.transform({k: values[k] for k in self._inputs}))
+        return out
 
-def _ptc_space(params: Any, scenario: Any) -> dict[str, Range]:
-    """PTC-RLC / Baseline: k, ϵ ×/÷ 10; λ ×/÷ 2 to 4; μ ×/÷ 10 to 3; a ×/÷ 3; with the
-    Actor η_a ×/÷ 100 and W̄ ×/÷ 10."""
-    spec: dict[str, tuple[float, float]] = {
-        "k": (10, 10),
-        "lam": (2, 4),
-        "mu": (10, 3),
-        "eps": (10, 10),
-        "a": (3, 3),
-    }
-    if params.actor:
-        spec.update(eta_a=(100, 100), W_bar=(10, 10))
-    return _around(params, spec)
-
-
-def _gains(*names: str, factor: float = 10.0) -> Callable[[Any, Any], dict[str, Range]]:
-    def space(params: Any, scenario: Any) -> dict[str, Range]:
-        return _around(params, {name: (factor, factor) for name in names})
-
-    space.__doc__ = f"{', '.join(names)} ×/÷ {factor:g}."
-    return space
-
-
-SPACES: dict[type, Callable[[Any, Any], dict[str, Range]]] = {
-    PTCRLC: _ptc_space,
-    NTSMC: _gains("alpha", "k1", "k2"),
-    CTPD: _gains("kp", "kd"),
-    CTPID: _gains("kp", "ki", "kd"),
-    PTSMC: _gains("lam", "k"),
-    SlotineLi: _gains("lam", "kd", "gamma"),
-}
-"""Controller class → its search space (add an entry for a new law)."""
-
-
-def _space_of(cls: type) -> Callable[[Any, Any], dict[str, Range]]:
-    for base in cls.__mro__:
-        if base in SPACES:
-            return SPACES[base]
-    raise ParameterError(
-        f"no tuning search space for {cls.__name__}; add one to "
-        "ptc_ndof.studies.tune.space.SPACES or pass space={name: (low, high)}"
-    )
+    @property
+    def targets(self) -> tuple[str, ...]:
+        """The controller parameters the search writes."""
+        own = tuple(getattr(self.transform, "targets", ()))
+        return (*(k for k in self if k not in self._inputs), *own)
 
 
 def search_space(
-    controller: Any,
-    scenario: Any,
+    controller: Controller,
+    world: World,
     space: Mapping[str, Any] | None = None,
     fixed: Mapping[str, Any] | None = None,
-) -> dict[str, Range]:
-    """The ranges to search for a built ``controller``: the class's defaults, overridden or
-    extended by ``space`` ({name: (low, high)} or Range), minus the ``fixed`` names.
+) -> Space:
+    """The ranges to search for a built ``controller`` on its ``world``: the class's design,
+    overridden or extended by ``space`` ({name: (low, high)} or Range), minus the ``fixed``
+    names.
 
     Raises:
-        ParameterError: a name that is not a parameter of the controller, or a bad range.
+        ParameterError: a name that is not a parameter of the controller (nor a searched
+            quantity), or a bad range.
     """
     known = set(type(controller.params).__dataclass_fields__)
-    out = dict(_space_of(type(controller))(controller.params, scenario))
+    design = search_design(world, controller)
+    quantities, transform = design.quantities, design.transform
+    given = set(space or {}) | set(fixed or {})
+    if transform is not None and given & set(getattr(transform, "targets", ())):
+        quantities, transform = design.direct, None  # the user names a gain: search gains
+    out = Space(
+        {name: Range(q.low, q.high, q.log) for name, q in quantities.items()},
+        {name: q.start for name, q in quantities.items()},
+        transform,
+    )
+    searchable = known | set(out)
     for name, value in (space or {}).items():
-        if name not in known:
+        if name not in searchable:
             raise ParameterError(
                 f"space: {name!r} is not a parameter of "
-                f"{type(controller).__name__}; known: {', '.join(sorted(known))}"
+                f"{type(controller).__name__}; known: {', '.join(sorted(searchable))}"
             )
         out[name] = _range(name, value)
     for name in fixed or {}:
