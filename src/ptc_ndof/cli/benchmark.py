@@ -11,6 +11,7 @@ from typing import Any
 
 from ptc_ndof.cli.common import UNITS, default_of, fmt, guard_args
 from ptc_ndof.controllers import CONTROLLERS
+from ptc_ndof.errors import ParameterError
 from ptc_ndof.plant import ENGINES
 from ptc_ndof.simulation.loop import DivergenceGuard
 from ptc_ndof.simulation.references import REFERENCES
@@ -150,9 +151,10 @@ def add_benchmark(sub: Any) -> None:
     p.add_argument(
         "--pivot",
         default=None,
-        metavar="METRIC",
-        help="print METRIC (e.g. ss_rms) as one row per robot × plant × check and one column "
-        "per controller, 'default → tuned' in each cell, instead of one row per run",
+        metavar="METRIC[,METRIC...]",
+        help="print each METRIC (e.g. ss_rms,torque_tv) as one row per robot × plant × check "
+        "and one column per controller, 'default → tuned' in each cell, instead of one row "
+        "per run",
     )
     p.add_argument("--quiet", action="store_true", help="no progress bar")
 
@@ -199,6 +201,8 @@ def pivot_table(table: Any, metric: str, markdown: bool = True) -> str:
     from ptc_ndof.viz.palette import controller_label
 
     rows = table.rows
+    if metric not in table.columns:
+        raise ParameterError(f"--pivot: no column {metric!r}; metrics: {', '.join(METRIC_COLUMNS)}")
     ctrls = list(dict.fromkeys(r["controller"] for r in rows))
     keys = list(dict.fromkeys((r["robot"], r["plant"], r["reference"], r["check"]) for r in rows))
     sets = [g for g in ("default", "tuned") if any(r["gains"] == g for r in rows)]
@@ -223,7 +227,7 @@ def pivot_table(table: Any, metric: str, markdown: bool = True) -> str:
     ]
     body = [[*map(str, key), *(cell(key, c) for c in ctrls)] for key in keys]
     title = f"{metric} [{unit}], {' → '.join(sets)}"
-    return title + "\n" + (_markdown(head, body) if markdown else _text(head, body))
+    return title + "\n" + (_markdown(head, body, left=4) if markdown else _text(head, body))
 
 
 def _text(head: list[str], cells: list[list[str]]) -> str:
@@ -233,10 +237,11 @@ def _text(head: list[str], cells: list[list[str]]) -> str:
     return "\n".join(lines)
 
 
-def _markdown(head: list[str], cells: list[list[str]]) -> str:
+def _markdown(head: list[str], cells: list[list[str]], left: int = 2) -> str:
+    """A Markdown table, the first ``left`` columns left-aligned, the others right-aligned."""
     lines = [
         "| " + " | ".join(head) + " |",
-        "|" + "|".join("---" if i < 2 else "---:" for i in range(len(head))) + "|",
+        "|" + "|".join("---" if i < left else "---:" for i in range(len(head))) + "|",
     ]
     lines += ["| " + " | ".join(cell) + " |" for cell in cells]
     return "\n".join(lines)
@@ -283,7 +288,8 @@ def cmd_benchmark(args: argparse.Namespace) -> int:
         print(json.dumps(table.to_records()))
         return 0
     if args.pivot:
-        print(pivot_table(table, args.pivot, args.markdown))
+        for metric in args.pivot.split(","):
+            print(pivot_table(table, metric.strip(), args.markdown) + "\n")
     else:
         print(markdown_table(table) if args.markdown else text_table(table))
     meta = table.meta

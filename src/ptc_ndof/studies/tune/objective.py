@@ -9,10 +9,9 @@ controller, so every law is scored on the same stretch of the task):
 - ``ss_rms``, ``ss_max``: RMS and max of ‖e1‖ over the window, rad (``e_max_after_Tc`` is
   ``ss_max`` under its README name);
 - ``peak_ratio``: max over joints of max_t |τ_i| / τ_lim,i for the joints with a finite effort
-  limit (the plant's; NaN when none is finite), of the torque the actuators deliver: on a
-  plant that saturates a command beyond the limit reaches the arm at the limit (P ≤ 1), and
-  ``saturation`` counts how often the law asked for more. So a law that clips its own command
-  (a ``torque_limit`` parameter) and one the plant clips are scored alike.
+  limit (the plant's; NaN when none is finite), of the commanded torque;
+- ``plant_clips``: whether the plant saturates (a command beyond the limit reaches the arm at
+  the limit).
 
 The default objective (``"balanced"``, :class:`Balanced`), with the subscript 0 for the
 defaults' run on the same scenario (the yardstick; 1e-2 rad, 100 N·m/s and 100 N·m if the
@@ -28,7 +27,11 @@ default makes any error under 0.01 rad nearly free, any torque variation expensi
     J = ln(ss_rms / ss_rms₀) + e · ln(TV / TV₀) + 2 · saturation + 0.5 e · max(0, P - 1)
 
 where the defaults only shift J by a constant: every law is scored by the same exchange rate,
-a factor 10 in error against a factor 10^(1/e) in torque variation (e = 1: ten for ten).
+a factor 10 in error against a factor 10^(1/e) in torque variation (e = 1: ten for ten). On a
+plant that clips, P is taken of the torque the arm receives (so P ≤ 1) and ``saturation``
+counts how often a law asked for more: a law that clips its own command (a ``torque_limit``
+parameter, which the tuner sets for the laws that have one) and a law the plant clips are
+scored alike.
 The benchmark tunes every controller with it; ``TradeOff(effort=e)`` for several e traces a
 Pareto front (:mod:`ptc_ndof.studies.pareto`).
 
@@ -78,10 +81,12 @@ def _peak_ratio(result: Any) -> float:
     finite = np.isfinite(lim)
     if result.tau.size == 0 or not finite.any():
         return math.nan
-    ratio = float(np.max(np.max(np.abs(result.tau[:, finite]), axis=0) / lim[finite]))
+    return float(np.max(np.max(np.abs(result.tau[:, finite]), axis=0) / lim[finite]))
+
+
+def _plant_clips(result: Any) -> bool:
     plant = result.meta.get("plant") or {}
-    saturates = bool(plant.get("saturate")) or plant.get("torque_limit") is not None
-    return min(ratio, 1.0) if saturates else ratio
+    return bool(plant.get("saturate")) or plant.get("torque_limit") is not None
 
 
 def measure(result: Any, t_start: float) -> dict[str, Any]:
@@ -90,6 +95,7 @@ def measure(result: Any, t_start: float) -> dict[str, Any]:
     out["ss_rms"] = metrics.ss_rms(result, t_start)
     out["ss_max"] = out["e_max_after_Tc"] = metrics.ss_max(result, t_start)
     out["peak_ratio"] = _peak_ratio(result)
+    out["plant_clips"] = _plant_clips(result)
     return {k: float(v) if isinstance(v, (int, float, np.floating)) else v for k, v in out.items()}
 
 
@@ -159,11 +165,12 @@ class TradeOff:
         error, tv = m["ss_rms"] / _scale(m0, "ss_rms"), m["torque_tv"] / _scale(m0, "torque_tv")
         if not (error > 0 and tv > 0):
             return math.nan  # a trial without error or torque is not a trial
+        peak = min(_peak(m, m0), 1.0) if m.get("plant_clips") else _peak(m, m0)
         return (
             math.log(error)
             + self.effort * math.log(tv)
             + 2.0 * m["saturation"]
-            + 0.5 * self.effort * max(0.0, _peak(m, m0) - 1.0)
+            + 0.5 * self.effort * max(0.0, peak - 1.0)
         )
 
 
