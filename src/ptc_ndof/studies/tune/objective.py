@@ -17,12 +17,14 @@ The default objective (``"balanced"``, :class:`Balanced`), with the subscript 0 
 defaults' run on the same scenario (the yardstick; 1e-2 rad, 100 N·m/s and 100 N·m if the
 defaults failed):
 
-    J = ss_rms / ss_rms₀ + w_tv · TV / TV₀ + 2 · saturation + w_peak · max(0, P - 1)
+    J = ss_rms / ss_rms₀ + 0.05 · TV / TV₀ + 2 · saturation + 0.5 · max(0, P - 1)
 
-(w_tv = 0.05, w_peak = 0.5). Its error and effort terms are ratios to the defaults, so the same
-weights trade error for effort differently for a law whose defaults are weak (a 0.67 rad
-default makes any error under 0.01 rad nearly free, any torque variation expensive).
-``"trade-off"`` (:class:`TradeOff`) scores on a log scale instead,
+with TV the torque total variation per second, ``saturation`` the share of commanded samples
+beyond the plant's effort limits, and P = ``peak_ratio`` (or peak τ / peak τ₀ when no limit
+is finite). Its terms are ratios to the defaults, so its weights trade error for effort
+differently for a law whose defaults are weak (a 0.67 rad default makes any error under
+0.01 rad nearly free and any torque variation expensive). ``"trade-off"`` (:class:`TradeOff`)
+scores on a log scale instead,
 
     J = ln(ss_rms / ss_rms₀) + e · ln(TV / TV₀) + 2 · saturation + 0.5 e · max(0, P - 1)
 
@@ -31,14 +33,11 @@ a factor 10 in error against a factor 10^(1/e) in torque variation (e = 1: ten f
 plant that clips, P is taken of the torque the arm receives (so P ≤ 1) and ``saturation``
 counts how often a law asked for more: a law that clips its own command (a ``torque_limit``
 parameter, which the tuner sets for the laws that have one) and a law the plant clips are
-scored alike.
-The benchmark tunes every controller with it; ``TradeOff(effort=e)`` for several e traces a
-Pareto front (:mod:`ptc_ndof.studies.pareto`).
+scored alike. The benchmark tunes every controller with it; ``TradeOff(effort=e)`` for
+several e traces a Pareto front (:mod:`ptc_ndof.studies.benchmark.pareto`).
 
-with TV the torque total variation per second, ``saturation`` the share of commanded samples
-beyond the plant's effort limits, and P = ``peak_ratio`` (or peak τ / peak τ₀ when no limit
-is finite). "tracking" is ss_rms / ss_rms₀ alone. A callable ``objective(m, m0) -> float``
-gets this trial's metrics m and the defaults' m0 (dicts of the keys above).
+"tracking" is ss_rms / ss_rms₀ alone. A callable ``objective(m, m0) -> float`` gets this
+trial's metrics m and the defaults' m0 (dicts of the keys above).
 """
 
 from __future__ import annotations
