@@ -59,8 +59,8 @@ class BatchResult:
         errors: Why a variant stopped (the single run's divergence message), or None.
         t_end: s, simulated time each variant reached.
         extras: Per variant: ``ss_rms_window`` / ``ss_max_window`` (the extra window's RMS and
-            max of ‖e1‖, rad), ``peak_per_joint`` (max |τ_i|, N·m) and ``effort_limit`` (the
-            plant's, N·m).
+            max of ‖e1‖, rad), ``peak_per_joint`` (max |τ_i|, N·m), ``effort_limit`` (the
+            plant's, N·m) and ``plant_clips`` (the plant saturates at those limits).
         meta: The batch: size, threads, paths taken, steps, wall and control time (s).
     """
 
@@ -184,7 +184,14 @@ def simulate_batch(
         batch.status.append(status)
         batch.errors.append(error)
         batch.t_end.append(t_end)
-        batch.extras.append({**_extras(out, b, status), "effort_limit": lane.plant.effort.copy()})
+        params = lane.plant.params
+        batch.extras.append(
+            {
+                **_extras(out, b, status),
+                "effort_limit": lane.plant.effort.copy(),
+                "plant_clips": bool(params.saturate or params.torque_limit is not None),
+            }
+        )
         if keep == "all":
             meta = result_meta(i) if result_meta is not None else {}
             batch.results.append(

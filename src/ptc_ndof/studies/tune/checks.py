@@ -118,9 +118,20 @@ def check_params(
     base.update(constant)
     build = functools.partial(_build, type(built.controller), built.nominal)
     build(base, "fixed" if fixed else "the scenario's gains", fixed)
+    middle = {n: _middle(r) for n, r in ranges.items()}
+    to_params = getattr(ranges, "params", None)  # a designed space maps quantities to gains
     for name, rng in ranges.items():
         for end, value in (("low", rng.low), ("high", rng.high)):
-            build({**base, name: value}, f"space[{name!r}] {end} end {value:g}", None)
+            values = {**middle, name: value}
+            gains = to_params(values) if to_params is not None else values
+            build({**base, **gains}, f"space[{name!r}] {end} end {value:g}", None)
+
+
+def _middle(rng: Range) -> float:
+    """The centre of a range (geometric on a log range)."""
+    if rng.log and rng.low > 0:
+        return math.sqrt(rng.low * rng.high)
+    return 0.5 * (rng.low + rng.high)
 
 
 def _build(

@@ -120,7 +120,16 @@ class TrialLoop:
         """The rows of trials ``todo``, in order: their gains as variants of the scenario,
         in contiguous lockstep batches (:func:`~ptc_ndof.studies.tune.objective.
         evaluate_batch`), one per worker (the whole lot in one on the serial backend)."""
-        variants = [{"controller_params": {**self.constant, **values[i]}} for i in todo]
+        to_params = getattr(self.ranges, "params", None)  # searched quantities → gains
+        variants = [
+            {
+                "controller_params": {
+                    **self.constant,
+                    **(to_params(values[i]) if to_params is not None else values[i]),
+                }
+            }
+            for i in todo
+        ]
         parts = 1 if self.setup.backend == "serial" else min(self.setup.workers, len(variants))
         bounds = [round(j * len(variants) / parts) for j in range(parts + 1)]
         chunks = [variants[lo:hi] for lo, hi in itertools.pairwise(bounds) if hi > lo]
