@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import math
 import os
 import subprocess
 import sys
@@ -17,6 +18,7 @@ import numpy as np
 from ptc_ndof.errors import ParameterError
 from ptc_ndof.studies.bench.timing import (
     PAPER_US_PER_STEP,
+    checked_block,
     control_block,
     interleaved,
     machine,
@@ -26,10 +28,19 @@ from ptc_ndof.studies.bench.timing import (
     rnea_block,
 )
 
+RIVALS = ("slotine-li", "ctpid", "ptsmc", "ctpd")
+"""The other laws whose step is timed beside PTC-RLC's (default parameters, default backend)."""
+
 
 @dataclass
 class StepBench:
-    """One robot's timings (µs) and ratios; medians over interleaved blocks."""
+    """One robot's timings (µs) and ratios; medians over interleaved blocks.
+
+    ``<law>_over_rnea`` is a law's ``step_unchecked`` over one ``pin.rnea`` (the rivals of
+    :data:`RIVALS` with ``-`` written ``_``); ``public_over_unchecked`` is PTC-RLC's checked
+    ``Controller.step`` over its ``step_unchecked``, both replaying the same inputs from a
+    ``reset()``.
+    """
 
     robot: str
     n: int
@@ -45,12 +56,27 @@ class StepBench:
     ntsmc_over_rnea: float
     baseline_us: float
     baseline_over_rnea: float
+    slotine_li_us: float = math.nan
+    slotine_li_over_rnea: float = math.nan
+    ctpid_us: float = math.nan
+    ctpid_over_rnea: float = math.nan
+    ptsmc_us: float = math.nan
+    ptsmc_over_rnea: float = math.nan
+    ctpd_us: float = math.nan
+    ctpd_over_rnea: float = math.nan
+    public_us: float = math.nan
+    public_over_unchecked: float = math.nan
+
+
+def _field(name: str) -> str:
+    return name.replace("-", "_")
 
 
 def bench_robot(
     robot_spec: str, *, rounds: int = 30, sim_seconds: float = 2.0, numpy_rounds: int = 5
 ) -> StepBench:
-    """Control-step and simulated-step timings of ``robot_spec`` (ptc-rlc, numba backend).
+    """Control-step and simulated-step timings of ``robot_spec`` (ptc-rlc, numba backend),
+    the rivals' steps and PTC-RLC's checked step, all in one interleaved run.
 
     Args:
         robot_spec: any spec :func:`ptc_ndof.load_robot` accepts.
@@ -70,15 +96,18 @@ def bench_robot(
     ntsmc = make_controller("ntsmc", nominal)
     reference = make_controller("ptc-rlc", nominal, backend="numpy", **params)
     rnea = rnea_block(model, inputs)
-    steps = interleaved(
-        {
-            "ptc": control_block(fast, inputs),
-            "rnea": rnea,
-            "baseline": control_block(baseline, inputs),
-            "ntsmc": control_block(ntsmc, inputs),
-        },
-        rounds,
-    )
+    blocks = {
+        "ptc": control_block(fast, inputs),
+        "rnea": rnea,
+        "baseline": control_block(baseline, inputs),
+        "ntsmc": control_block(ntsmc, inputs),
+        # the checked step and the law, each replaying the inputs from a reset()
+        "public": checked_block(make_controller("ptc-rlc", nominal, **params), inputs),
+        "unchecked": control_block(make_controller("ptc-rlc", nominal, **params), inputs, True),
+    }
+    for name in RIVALS:
+        blocks[name] = control_block(make_controller(name, nominal), inputs)
+    steps = interleaved(blocks, rounds)
     ref = interleaved({"numpy": control_block(reference, inputs), "rnea": rnea}, numpy_rounds)
 
     # full loop: simulate() over sim_seconds next to blocks of rnea + aba on the same inputs
@@ -99,6 +128,10 @@ def bench_robot(
     rnea_aba = rnea_aba_block(model, inputs * max(1, sim_steps // len(inputs)))
     sim = interleaved({"sim": sim_block, "rnea_aba": rnea_aba}, max(3, rounds // 5))
     med = np.median
+    rivals: dict[str, float] = {}
+    for name in RIVALS:
+        rivals[f"{_field(name)}_us"] = float(med(steps[name]))
+        rivals[f"{_field(name)}_over_rnea"] = float(med(steps[name] / steps["rnea"]))
     return StepBench(
         robot=robot_spec,
         n=model.nv,
@@ -114,6 +147,9 @@ def bench_robot(
         ntsmc_over_rnea=float(med(steps["ntsmc"] / steps["rnea"])),
         baseline_us=float(med(steps["baseline"])),
         baseline_over_rnea=float(med(steps["baseline"] / steps["rnea"])),
+        public_us=float(med(steps["public"])),
+        public_over_unchecked=float(med(steps["public"] / steps["unchecked"])),
+        **rivals,
     )
 
 
@@ -237,6 +273,8 @@ def format_step_report(report: dict[str, Any]) -> str:
             f"{r['rnea_aba_us']:>8.2f} {r['sim_over_rnea_aba']:>9.2f} {r['numpy_us']:>9.1f} "
             f"{r['ntsmc_over_rnea']:>10.2f}"
         )
+    lines.append("")
+    lines.extend(format_rivals(report["robots"]))
     if "panda_50s" in report:
         p = report["panda_50s"]
         lines.append(
@@ -255,6 +293,22 @@ def format_step_report(report: dict[str, Any]) -> str:
     m = report["machine"]
     lines.append(f"machine: {m['cpu']}, {m['nproc']} cores, load {m['load_average']}")
     return "\n".join(lines)
+
+
+def format_rivals(robots: Sequence[dict[str, Any]]) -> list[str]:
+    """The step of every law in RNEAs (one ``pin.rnea`` timed beside it) and PTC-RLC's
+    checked ``step`` over its ``step_unchecked``."""
+    names = ("ptc-rlc", "ntsmc", *RIVALS)
+    head = f"{'step / rnea':<10} " + " ".join(f"{n:>10}" for n in names) + f" {'public/law':>10}"
+    lines = [head, "-" * len(head)]
+    for r in robots:
+        cells = [r["controller_over_rnea"], r["ntsmc_over_rnea"]]
+        cells += [r.get(f"{_field(n)}_over_rnea", math.nan) for n in RIVALS]
+        public = r.get("public_over_unchecked", math.nan)
+        lines.append(
+            f"{r['robot']:<10} " + " ".join(f"{c:>10.2f}" for c in cells) + f" {public:>10.3f}"
+        )
+    return lines
 
 
 def add_step_arguments(parser: Any) -> None:

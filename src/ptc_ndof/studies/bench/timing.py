@@ -111,11 +111,29 @@ def record_inputs(robot_spec: str, steps: int = 200, robot: Any = None) -> tuple
     return built, inputs
 
 
-def control_block(controller: Any, inputs: Inputs) -> Callable[[], int]:
-    # the law as simulate() calls it (Controller.step adds the input checks of the contract)
+def control_block(controller: Any, inputs: Inputs, reset: bool = False) -> Callable[[], int]:
+    """A block replaying ``inputs`` through the law as simulate() calls it (without the input
+    checks of ``Controller.step``), from a ``reset()`` first when ``reset``."""
     step = getattr(controller, "step_unchecked", controller.step)
+    restart = controller.reset if reset else None
 
     def block() -> int:
+        if restart is not None:
+            restart()
+        for t, q, v, qr, vr, ar in inputs:
+            step(t, q, v, qr, vr, ar)
+        return len(inputs)
+
+    return block
+
+
+def checked_block(controller: Any, inputs: Inputs) -> Callable[[], int]:
+    """A block replaying ``inputs`` through the public, checked ``Controller.step`` from a
+    ``reset()`` (its time check accepts any first t after a reset, then t + dt)."""
+    step, restart = controller.step, controller.reset
+
+    def block() -> int:
+        restart()
         for t, q, v, qr, vr, ar in inputs:
             step(t, q, v, qr, vr, ar)
         return len(inputs)
