@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import threading
 from abc import ABC, abstractmethod
 from collections.abc import Callable, Mapping
 from dataclasses import asdict, fields
@@ -10,7 +11,7 @@ from typing import Any, ClassVar, Protocol
 import numpy as np
 import pinocchio as pin
 
-from ptc_ndof.controllers.contract import check_inputs, check_time
+from ptc_ndof.controllers.guarded import generic_step
 from ptc_ndof.controllers.kernels.layout import Diag
 from ptc_ndof.errors import ParameterError
 from ptc_ndof.model.robot import Robot
@@ -83,8 +84,11 @@ class Controller(ABC):
 
     A subclass implements its law as ``step``; the class statement moves it to
     ``step_unchecked`` and puts :meth:`step` (the checked entry point,
-    :mod:`ptc_ndof.controllers.contract`) in front. :func:`~ptc_ndof.simulation.loop.simulate`
-    calls ``step_unchecked``: it builds every input itself, so the hot loop pays no checks.
+    :mod:`ptc_ndof.controllers.contract`, :mod:`ptc_ndof.controllers.guarded`) in front.
+    :func:`~ptc_ndof.simulation.loop.simulate` calls ``step_unchecked``: it builds every input
+    itself, so the hot loop pays no checks. A subclass whose run state lives outside
+    ``diagnostics`` overrides :meth:`snapshot`, :meth:`restore` and :meth:`state_finite`, so
+    that a refused :meth:`step` leaves that state as it was too.
     """
 
     name: ClassVar[str] = ""
@@ -129,6 +133,7 @@ class Controller(ABC):
         self.nominal = NominalModel(robot)
         self.diagnostics = np.zeros((len(Diag), self.n))
         self._sizes = (robot.nq, robot.nv, robot.nq, robot.nv, robot.nv)
+        self._lock = threading.Lock()
 
     @classmethod
     def build(cls, robot: Robot, params: Any = None, **overrides: Any) -> Controller:
@@ -155,17 +160,39 @@ class Controller(ABC):
         The contract (:mod:`ptc_ndof.controllers.contract`): t in s, advancing by
         ``params.dt`` from call to call (any t on the first call after construction or
         :meth:`reset`); q, q_ref (nq,), v, v_ref (nv,) rad/s, a_ref (nv,) rad/s², numpy
-        float arrays.
+        float arrays, finite and within ±1e9.
+
+        Thread safety: calls from several threads are serialised (a call that finds another
+        one on this controller in progress waits for it: the controller's lock, or for a
+        compiled law the claim its kernel takes), so each t is accepted once (a second call
+        with the same t is refused as a repeated t, whichever thread makes it) and the torque
+        of an accepted call is the one a single thread would get. ``step_unchecked`` neither
+        waits nor checks: one thread at a time.
 
         Raises:
-            ControllerInputError: a wrong type, shape or dtype, NaN/inf, or a t off the
-                control grid; the controller's state is left as it was.
+            ControllerInputError: a wrong type, shape or dtype, NaN/inf or a magnitude above
+                1e9, a t off the control grid, or a law that overflows at these inputs (a
+                NaN/inf torque or state); the controller's state is left as it was.
         """
-        t = check_time(t, self._t_last, self.params.dt)
-        arrays = check_inputs(self._sizes, (q, v, q_ref, v_ref, a_ref))
-        tau = self.step_unchecked(t, *arrays)
-        self._t_last = t
-        return tau
+        return self._checked(t, q, v, q_ref, v_ref, a_ref)
+
+    def _checked(self, t: Any, q: Any, v: Any, q_ref: Any, v_ref: Any, a_ref: Any) -> np.ndarray:
+        """The generic checked step (a compiled stepper replaces it on the instance with its
+        fused step, :mod:`ptc_ndof.controllers.guarded`)."""
+        with self._lock:
+            return generic_step(self, t, (q, v, q_ref, v_ref, a_ref))
+
+    def snapshot(self) -> Any:
+        """A copy of the run state (here: the diagnostics), for :meth:`restore`."""
+        return self.diagnostics.copy()
+
+    def restore(self, saved: Any) -> None:
+        """Put back the run state :meth:`snapshot` copied (a refused step)."""
+        self.diagnostics[...] = saved
+
+    def state_finite(self) -> bool:
+        """The run state beyond the diagnostics is finite (here: nothing to check)."""
+        return True
 
     @abstractmethod
     def step_unchecked(
@@ -189,6 +216,17 @@ class Controller(ABC):
     def describe(self) -> dict[str, Any]:
         """Name and parameters as plain JSON-able values."""
         return {"controller": self.name, **_jsonable(asdict(self.params))}
+
+    def __getstate__(self) -> dict[str, Any]:
+        # a lock does not pickle, nor does a fused step (a closure over compiled code)
+        return {k: v for k, v in self.__dict__.items() if k not in _TRANSIENT}
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        self.__dict__.update(state)
+        self._lock = threading.Lock()
+
+
+_TRANSIENT = ("_lock", "_checked", "step_unchecked")
 
 
 class Stepper(Protocol):
@@ -216,6 +254,15 @@ class Stepper(Protocol):
     def reset(self) -> None:
         """Forget the run's state."""
 
+    def snapshot(self) -> Any:
+        """A copy of the run's state and diagnostics (the generic checked step's backup)."""
+
+    def restore(self, saved: Any) -> None:
+        """Put back what :meth:`snapshot` copied."""
+
+    def state_finite(self) -> bool:
+        """The run's state is finite."""
+
 
 class SteppedController(Controller):
     """A law with several backends: :meth:`step` runs on a stepper taken from the class's
@@ -223,9 +270,11 @@ class SteppedController(Controller):
 
     The subclass's ``__init__`` prepares what every backend needs (gains, models) and ends
     with :meth:`_start`. The stepper's ``step`` is bound to the instance as
-    ``step_unchecked`` (one Python call frame less on the hot path, ≈ 0.1 µs a step);
-    ``__getstate__`` drops that binding (a closure over compiled code does not pickle) and
-    ``__setstate__`` restores it.
+    ``step_unchecked`` (one Python call frame less on the hot path, ≈ 0.1 µs a step), and a
+    compiled stepper's fused checked step (``checked_step()``, None where it has none; built
+    on the first checked call) as the instance's ``_checked``; ``__getstate__`` drops both
+    bindings (closures over compiled code do not pickle) and ``__setstate__`` restores them.
+    The snapshot hooks of the generic checked step are the stepper's.
     """
 
     steppers: ClassVar[Mapping[str, Callable[[Any], Stepper]]]
@@ -243,6 +292,22 @@ class SteppedController(Controller):
     def _bind(self) -> None:
         self.diagnostics = self.stepper.diagnostics
         self.step_unchecked = self.stepper.step  # type: ignore[method-assign]  # class docstring
+        if getattr(self.stepper, "checked_step", None) is not None:
+            self._checked = self._first_checked  # type: ignore[method-assign]  # class docstring
+        else:
+            self.__dict__.pop("_checked", None)
+
+    def _first_checked(
+        self, t: Any, q: Any, v: Any, q_ref: Any, v_ref: Any, a_ref: Any
+    ) -> np.ndarray:
+        """Build the stepper's fused checked step on the first checked call (its kernels
+        compile then, so a run that never calls ``step`` never compiles them) and take it."""
+        fused = self.stepper.checked_step()  # type: ignore[attr-defined]
+        if fused is not None:
+            self._checked = fused  # type: ignore[method-assign]
+        else:
+            self.__dict__.pop("_checked", None)  # the generic checked step
+        return self._checked(t, q, v, q_ref, v_ref, a_ref)
 
     @property
     def backend(self) -> str:
@@ -271,11 +336,17 @@ class SteppedController(Controller):
         self.stepper.reset()
         self._t_last = None
 
-    def __getstate__(self) -> dict[str, Any]:
-        return {k: v for k, v in self.__dict__.items() if k != "step_unchecked"}
+    def snapshot(self) -> Any:
+        return self.stepper.snapshot()
+
+    def restore(self, saved: Any) -> None:
+        self.stepper.restore(saved)
+
+    def state_finite(self) -> bool:
+        return bool(self.stepper.state_finite())
 
     def __setstate__(self, state: dict[str, Any]) -> None:
-        self.__dict__.update(state)  # the stepper rebuilt its views of its state
+        super().__setstate__(state)  # the stepper rebuilt its views of its state
         self._bind()
 
 

@@ -11,6 +11,10 @@ steppers (the reference, beside each law) within 1e-12 of the peak torque
 The hot path is a closure (:func:`_hot_step`) built from the workspace: no attribute look-up
 per step. Closures do not pickle, so each stepper drops it in ``__getstate__`` and rebuilds it
 in ``__setstate__``. numba is imported when a stepper is built, not with this module.
+
+Each stepper also gives the controller its checked step (``checked_step``): the same kernels
+behind the step guard, fused (:mod:`ptc_ndof.controllers.guarded`), and the snapshot hooks of
+the generic checked step (:class:`GuardedWork`) on the guard's backup of the workspace.
 """
 
 from __future__ import annotations
@@ -27,7 +31,47 @@ from ptc_ndof.laws.surface import DelayBuffer
 Step = Callable[[float, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray], np.ndarray]
 
 
-class NumbaPtcStepper:
+class GuardedWork:
+    """The snapshot hooks of a compiled stepper whose workspace ``work`` has a step guard
+    (``work.fw``, ``work.guard``): the guard's own backup of the law's words, in Python."""
+
+    work: Any
+
+    def snapshot(self) -> Any:
+        """Copies of the law's mutable words."""
+        from ptc_ndof.controllers.kernels.guard import save_words
+
+        return save_words(self.work.fw, self.work.guard)
+
+    def restore(self, saved: Any) -> None:
+        """Put the copied words back."""
+        from ptc_ndof.controllers.kernels.guard import load_words
+
+        load_words(self.work.fw, self.work.guard, saved)
+
+    def state_finite(self) -> bool:
+        """The law's state and diagnostics are finite."""
+        from ptc_ndof.controllers.kernels.guard import words_finite
+
+        return words_finite(self.work.fw, self.work.guard)
+
+
+def fused_rnea_step(
+    control: Callable[..., int], after: Callable[..., int] | None, work: Any, nominal: Any
+) -> Step | None:
+    """The fused checked step of ``control`` → ``pin.rnea`` → ``after`` (after-kernel called
+    through its entry point: τ comes from ``pin.rnea``, fw is ours; None: no after-kernel);
+    None for continuous joints (pin.difference comes first there: the generic checked step)."""
+    from ptc_ndof.controllers.guarded import rnea_step
+    from ptc_ndof.numerics.dispatch import entry_point
+
+    if not nominal.euclidean:
+        return None
+    finish = entry_point(after, 2) if after is not None else None
+    return rnea_step(control, finish, work.fw, work.u, work.guard, nominal)
+
+
+class NumbaPtcStepper(GuardedWork):
     """PTC-RLC (and Baseline, ``actor=False``) on
     :func:`~ptc_ndof.controllers.kernels.ptc.ptc_control`, one ``pin.rnea`` and
     :func:`~ptc_ndof.controllers.kernels.ptc.ptc_critic`.
@@ -72,6 +116,7 @@ class NumbaPtcStepper:
             input_map=ActorInput.STATE if p.actor_input == "state" else ActorInput.ERRORS,
             e1_given=not ctrl.nominal.euclidean,
             antiwindup=bool(p.antiwindup),
+            nq=ctrl.robot.nq,
         )
         self.actor, self.critic, self.nominal = ctrl.actor, critic, ctrl.nominal
         self.with_critic = bool(p.critic)
@@ -104,6 +149,16 @@ class NumbaPtcStepper:
         """Critic estimate Ĵ of the last step (in the workspace)."""
         return self.work.J_hat
 
+    def checked_step(self) -> Step | None:
+        """The fused checked step on the guarded kernels of
+        :mod:`~ptc_ndof.controllers.kernels.ptc_guarded`."""
+        from ptc_ndof.controllers.kernels.ptc_guarded import (
+            ptc_after_checked,
+            ptc_control_checked,
+        )
+
+        return fused_rnea_step(ptc_control_checked, ptc_after_checked, self.work, self.nominal)
+
     def reset(self) -> None:
         """Zero the workspace's history, weights and diagnostics."""
         self.work.reset()
@@ -116,7 +171,7 @@ class NumbaPtcStepper:
         self._bind()
 
 
-class NumbaNtsmcStepper:
+class NumbaNtsmcStepper(GuardedWork):
     """NTSMC on :func:`~ptc_ndof.controllers.kernels.ntsmc.ntsmc_control` and one ``pin.rnea``.
 
     Args:
@@ -134,7 +189,12 @@ class NumbaNtsmcStepper:
             [ctrl.alpha, ctrl.beta, ctrl.k1, ctrl.k2, ctrl.alpha / (ctrl.beta * p.gamma)]
         )
         self.work = NTSMCWorkspace(
-            gains, float(p.gamma), float(p.boundary_layer), e1_given=not ctrl.nominal.euclidean
+            gains,
+            float(p.gamma),
+            float(p.boundary_layer),
+            e1_given=not ctrl.nominal.euclidean,
+            dt=float(p.dt),
+            nq=ctrl.robot.nq,
         )
         self.nominal = ctrl.nominal
         self.work.warm_up()
@@ -145,6 +205,12 @@ class NumbaNtsmcStepper:
 
         self.diagnostics = self.work.diagnostics
         self.step = _hot_step(ntsmc_control, None, self.work.fw, self.work.u, self.nominal)
+
+    def checked_step(self) -> Step | None:
+        """The fused checked step on the guarded NTSMC kernels."""
+        from ptc_ndof.controllers.kernels.ntsmc import ntsmc_control_checked
+
+        return fused_rnea_step(ntsmc_control_checked, None, self.work, self.nominal)
 
     def reset(self) -> None:
         """Zero the diagnostics and the last u."""

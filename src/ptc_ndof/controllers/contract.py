@@ -11,13 +11,24 @@ A controller is called once per control period, in the user's own loop or in
   (= joint angles, rad / m, for revolute and prismatic arms; (cos θ, sin θ) pairs for
   continuous joints, see :meth:`ptc_ndof.Robot.angles_to_q`).
 - ``v``, ``v_ref``: (nv,) rad/s; ``a_ref``: (nv,) rad/s².
-- returns τ (nv,) N·m, a fresh array.
+- every array entry finite and within ±:data:`INPUT_LIMIT` (1e9: no joint state, reference
+  or acceleration comes near it, and it keeps the products the laws form, squared velocities
+  in the dynamics and squared torques in the Critic, far from overflow);
+- returns τ (nv,) N·m, a fresh array, finite.
 
 :func:`check_inputs` enforces it before the law runs, so a bad call raises
 :class:`~ptc_ndof.errors.ControllerInputError` and leaves the controller's state (delay
 buffers, weights, integrals, the expected next t) as it was: the next good call gives the
 torque a controller that never saw the bad one would give. Integer and float32 arrays are
-converted; lists, strings, 2-D arrays, wrong lengths, NaN/inf and a t off the grid are errors.
+converted; lists, strings, 2-D arrays, wrong lengths, NaN/inf, magnitudes above the limit
+and a t off the grid are errors. If the law itself still overflows (a torque or a state
+entry comes out NaN or inf, e.g. an exponential reaching law far from its surface), its state
+is restored to what it was before the call and the call raises the same error
+(:func:`result_error`).
+
+The checks run compiled, fused with the law's own kernel for the compiled controllers
+(:mod:`ptc_ndof.controllers.guarded`); the functions here are the reference and give every
+message.
 """
 
 from __future__ import annotations
@@ -31,6 +42,9 @@ from ptc_ndof.errors import ControllerInputError
 
 ARGUMENTS = ("q", "v", "q_ref", "v_ref", "a_ref")
 """The array arguments of ``step``, in order."""
+
+INPUT_LIMIT = 1e9
+"""Largest |entry| of q, v, q_ref, v_ref, a_ref that ``Controller.step`` accepts."""
 
 _FIX = "pass np.asarray({name}, dtype=float) of shape ({size},)"
 
@@ -92,7 +106,27 @@ def check_inputs(sizes: tuple[int, ...], arrays: tuple[Any, ...]) -> tuple[np.nd
                     f"{name}[{bad}] is {x[bad]} at this step; the controller's state is "
                     "unchanged (filter the measurement, or skip the sample)"
                 )
+        for name, x in zip(ARGUMENTS, out, strict=True):
+            if np.abs(x).max() > INPUT_LIMIT:
+                bad = int(np.argmax(np.abs(x)))
+                raise ControllerInputError(
+                    f"{name}[{bad}] = {x[bad]:.6g} is beyond ±{INPUT_LIMIT:.0e}, far from any "
+                    "robot's state; the controller's state is unchanged (check the units, or "
+                    "filter the measurement)"
+                )
     return tuple(out)
+
+
+def result_error(arrays: tuple[np.ndarray, ...]) -> ControllerInputError:
+    """The error of a step whose law produced a NaN/inf torque or state from finite inputs
+    (its state was restored), naming the largest input entry."""
+    name, x = max(zip(ARGUMENTS, arrays, strict=True), key=lambda a: float(np.abs(a[1]).max()))
+    i = int(np.argmax(np.abs(x)))
+    return ControllerInputError(
+        f"the control law overflows at these inputs (its torque or state came out NaN or "
+        f"inf; the largest input is {name}[{i}] = {x[i]:.6g}); the controller's state is "
+        "unchanged (filter the measurement, or lower the gains)"
+    )
 
 
 _F64 = np.dtype(np.float64)
@@ -100,12 +134,13 @@ _KERNEL: list[Any] = []
 
 
 def _all_finite(a: np.ndarray, b: np.ndarray, c: np.ndarray, d: np.ndarray, e: np.ndarray) -> bool:
-    """True when every entry of the five arrays is finite (x · 0 is NaN for NaN and ±inf)."""
-    total = 0.0
+    """True when every entry of the five arrays is finite and within ±INPUT_LIMIT (the
+    comparison is False for NaN and ±inf)."""
+    ok = True
     for x in (a, b, c, d, e):
         for i in range(x.size):
-            total += x[i] * 0.0
-    return total == 0.0
+            ok &= abs(x[i]) <= INPUT_LIMIT
+    return ok
 
 
 def _finite() -> Any:

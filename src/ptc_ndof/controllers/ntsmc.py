@@ -90,6 +90,18 @@ class NumpyNtsmcStepper:
         """Zero the diagnostics."""
         self.diagnostics[:] = 0.0
 
+    def snapshot(self) -> Any:
+        """The diagnostics (the law keeps no other state)."""
+        return self.diagnostics.copy()
+
+    def restore(self, saved: Any) -> None:
+        """Put the diagnostics back."""
+        self.diagnostics[...] = saved
+
+    def state_finite(self) -> bool:
+        """Nothing beyond the diagnostics."""
+        return True
+
     def step(
         self,
         t: float,

@@ -234,6 +234,29 @@ class NumpyPtcStepper:
         self.J_hat = 0.0
         self.sat[:] = 0.0
 
+    def snapshot(self) -> Any:
+        """The run state: buffer positions (the slot a step writes is not read again before
+        the same step rewrites it), weights, clipping signs, Ĵ and the diagnostics."""
+        return (
+            self.buf_e1.k,
+            self.buf_e2.k,
+            self.actor.W.copy(),
+            self.critic.w.copy(),
+            self.sat.copy(),
+            self.J_hat,
+            self.diagnostics.copy(),
+        )
+
+    def restore(self, saved: Any) -> None:
+        """Put back what :meth:`snapshot` copied."""
+        self.buf_e1.k, self.buf_e2.k, W, w, sat, self.J_hat, diag = saved
+        self.actor.W[...], self.critic.w[...], self.diagnostics[...] = W, w, diag
+        self.sat = sat
+
+    def state_finite(self) -> bool:
+        """Weights finite."""
+        return bool(np.isfinite(self.actor.W).all() and np.isfinite(self.critic.w).all())
+
     def gain_at(self, t: float) -> tuple[float, float]:
         """(K0(t), K0'(t)); exactly (0, 0) outside (2h, 3h)."""
         if self.window[0] < t < self.window[1]:

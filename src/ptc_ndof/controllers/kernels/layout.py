@@ -4,9 +4,13 @@ A compiled controller keeps all its numbers in one float64 array ``fw`` (one arr
 keeps numba's per-call argument handling, ≈ 0.1 µs an array, small). Its parts, in order:
 
     PTC-RLC / Baseline:  [PtcScalar] [int64 words: PtcHeader, then one offset per PtcSection]
-                         [the sections of :func:`ptc_layout`]
+                         [the sections of :func:`ptc_layout`, the step guard last]
     NTSMC:               [NtsmcScalar] [int64 words: NtsmcHeader]
                          [gains (len(NtsmcGain), n)] [diagnostics (len(Diag), n)] [u (n,)]
+
+Every workspace ends with the step guard of the checked ``Controller.step``
+(:class:`Guard`, :mod:`ptc_ndof.controllers.kernels.guard`): its slots, then a backup of the
+law's mutable words, so a refused step leaves the state as it was.
 
 The int64 words are read through a view, ``iw = fw[INT_AT : INT_AT + length].view(np.int64)``.
 Per-joint blocks are (rows, n), row r of a block at ``offset + r * n``; the rows are named by
@@ -36,6 +40,60 @@ class ActorInput(IntEnum):
 
     ERRORS = 0
     STATE = 1
+
+
+# --- the step guard --------------------------------------------------------------------------
+
+
+class Guard(IntEnum):
+    """float64 slots of the step guard, at the end of a workspace (after its law's sections).
+
+    The law's mutable words are fw[A_LO : A_HI] (header words: counters, Ĵ) and fw[LO : HI]
+    (weights, integrals, estimates, diagnostics); the guard copies them to BACKUP before the
+    law runs and checks fw[LO : HI] finite after it. Integers are stored as floats (exact
+    below 2⁵³).
+    """
+
+    T_LAST = 0  # s, t of the last accepted checked step
+    STARTED = 1  # 1 once a checked step was accepted since the reset (any first t before)
+    T_NEXT = 2  # s, t of the step in progress (becomes T_LAST when its result is finite)
+    BUSY = 3  # 1 from the checks of a checked step until it returns or is rolled back
+    T_PREV = 4  # T_LAST and STARTED before the step in progress (for a roll-back)
+    STARTED_PREV = 5
+    DT = 6  # s, control period
+    LIMIT = 7  # largest |input| accepted
+    NQ = 8
+    NV = 9
+    A_LO = 10
+    A_HI = 11
+    LO = 12
+    HI = 13
+    BACKUP = 14  # offset of the backup, (A_HI - A_LO) + (HI - LO) slots
+
+
+GUARD_LEN = len(Guard)
+
+
+U_LIMIT = 1e100
+"""Largest |u| a guarded kernel hands to ``pin.rnea``: with |v| ≤ 1e9 it keeps
+τ = rnea0(q, v, u) finite for any model with inertias below 1e100."""
+
+
+class Status(IntEnum):
+    """What a guarded kernel returns (0: the step was taken)."""
+
+    OK = 0
+    TYPE = 1  # an argument is not a writable C-contiguous float64 1-D array (numba refused it)
+    SHAPE = 2  # an array has the wrong length
+    VALUE = 3  # NaN, inf or a magnitude above Guard.LIMIT
+    TIME = 4  # t is not finite or not the last t + dt
+    RESULT = 5  # the law produced a non-finite torque or state (the state is restored)
+    BUSY = 6  # another thread's checked step on this workspace is in progress
+
+
+def guard_length(header_words: int, state_words: int) -> int:
+    """Slots of a guard backing up that many header and state words: its own, the backup."""
+    return GUARD_LEN + header_words + state_words
 
 
 # --- PTC-RLC / Baseline ----------------------------------------------------------------------
@@ -89,16 +147,19 @@ class PtcSection(IntEnum):
     AXIS = 1  # (nodes,) the Actor grid axis g: centres (g_j, g_k) at index j·nodes + k
     CRITIC_CENTRES = 2  # (Nc,)
     RING = 3  # (SIZE, 2, n): e1 then e2 of past steps
+    # the run state, ACTOR_W .. SAT: what the step guard backs up and checks finite
     ACTOR_W = 4  # (n, nodes²)
     CRITIC_W = 5  # (n, Nc)
-    EXP = 6  # (n, row): the step's exponentials, per joint [e1 axis, e2 axis][Critic's own]
-    OMEGA = 7  # (n, Nc) the Critic regressor Ω of the step
-    CRITIC_SUMS = 8  # (2, n): wᵀΩ, ΩᵀΩ
-    DIAG = 9  # (len(Diag), n)
-    E2 = 10  # (n,)
-    U = 11  # (n,) the desired acceleration handed to rnea
-    SAT = 12  # (n,) sign of the clipping of the last τ (+1 / -1 / 0), for the anti-windup
-    END = 13
+    DIAG = 6  # (len(Diag), n)
+    SAT = 7  # (n,) sign of the clipping of the last τ (+1 / -1 / 0), for the anti-windup
+    # scratch of one step
+    EXP = 8  # (n, row): the step's exponentials, per joint [e1 axis, e2 axis][Critic's own]
+    OMEGA = 9  # (n, Nc) the Critic regressor Ω of the step
+    CRITIC_SUMS = 10  # (2, n): wᵀΩ, ΩᵀΩ
+    E2 = 11  # (n,)
+    U = 12  # (n,) the desired acceleration handed to rnea
+    GUARD = 13  # the step guard (Guard): backs up Ĵ, the step counter and the run state
+    END = 14
 
 
 class PtcGain(IntEnum):
@@ -119,6 +180,9 @@ class PtcGain(IntEnum):
 PTC_INT_AT = len(PtcScalar)
 PTC_INT_LEN = PtcHeader.OFFSETS + len(PtcSection)
 PTC_DATA_AT = PTC_INT_AT + PTC_INT_LEN
+PTC_HEAD = (PtcScalar.J, PTC_INT_AT + PtcHeader.STEP + 1)
+"""The header words a step changes, fw[PTC_HEAD[0] : PTC_HEAD[1]]: Ĵ, the int words up to the
+step counter (the guard backs them up)."""
 
 
 def ptc_layout(n: int, nodes: int, n_critic: int, size: int) -> dict[PtcSection, int]:
@@ -141,6 +205,9 @@ def ptc_layout(n: int, nodes: int, n_critic: int, size: int) -> dict[PtcSection,
     offsets, at = {}, PTC_DATA_AT
     for section in PtcSection:
         offsets[section] = at
+        if section == PtcSection.GUARD:
+            lo, hi = offsets[PtcSection.ACTOR_W], offsets[PtcSection.EXP]
+            sizes[section] = guard_length(PTC_HEAD[1] - PTC_HEAD[0], hi - lo)
         at += sizes.get(section, 0)
     return offsets
 

@@ -5,6 +5,8 @@ A compiled control step is
     ptc_control  →  one ``pin.rnea`` call  →  [ptc_saturate]  →  ptc_critic
 
 (``ptc_saturate`` only when the controller has its own torque limit, ``torque_limit``).
+The checked ``Controller.step`` runs the same kernels behind the step guard
+(:mod:`ptc_ndof.controllers.kernels.ptc_guarded`).
 
 and allocates nothing but the torque ``pin.rnea`` returns. The kernels repeat the equations
 of the numpy reference (:class:`ptc_ndof.controllers.ptc_rlc.NumpyPtcStepper`) in loops over
@@ -28,7 +30,9 @@ import math
 import numpy as np
 from numba import njit
 
+from ptc_ndof.controllers.kernels.guard import init_guard, reset_guard
 from ptc_ndof.controllers.kernels.layout import (
+    PTC_HEAD,
     PTC_INT_AT,
     PTC_INT_LEN,
     ActorInput,
@@ -63,8 +67,7 @@ def _delay_gain(t: float, fw: np.ndarray) -> tuple:
     return K, K * (Mb * (3.0 * h - 2.0 * tt) / (g * g) + 2.0 * a)
 
 
-@njit(cache=True, error_model="numpy")
-def ptc_control(
+def _ptc_control(
     t: float,
     q: np.ndarray,
     v: np.ndarray,
@@ -126,6 +129,11 @@ def ptc_control(
         fw[o_u + i] = fw[o_u + i] - l_hat
     fw[PtcScalar.J] = J
     iw[PtcHeader.STEP] = iw[PtcHeader.STEP] + 1
+
+
+ptc_control = njit(cache=True, error_model="numpy")(_ptc_control)
+# the same law inlined into ptc_control_checked (a call with seven arrays costs ≈ 0.1 µs)
+_ptc_control_inlined = njit(error_model="numpy", inline="always")(_ptc_control)
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -336,7 +344,10 @@ class PTCWorkspace:
         input_map: the Actor's input map.
         e1_given: the caller computes e1 = q_ref ⊖ q itself (continuous joints).
         antiwindup: freeze the Actor's update on clipped joints (with a finite τ_lim).
+        nq: configuration size for the step guard (default n: no continuous joints).
 
+    The last section is the step guard (``guard``: its offset): it backs up Ĵ, the step
+    counter and the run state (weights, diagnostics, clipping signs).
     When the Critic's centres and width equal the Actor's e1 axis (the defaults: 5 nodes on
     [-1, 1], width 0.4 for both), the Critic reuses the Actor's exponentials.
     """
@@ -354,6 +365,7 @@ class PTCWorkspace:
         input_map: ActorInput,
         e1_given: bool,
         antiwindup: bool = True,
+        nq: int | None = None,
     ) -> None:
         n = gains.shape[1]
         nodes, n_critic = actor_axis.shape[0], critic_centres.shape[0]
@@ -393,6 +405,20 @@ class PTCWorkspace:
         self.gains[:] = gains
         self.actor_axis[:] = actor_axis
         self.critic_centres[:] = critic_centres
+        init_guard(
+            self.fw,
+            self.guard,
+            dt=scalars[PtcScalar.DT],
+            nq=n if nq is None else nq,
+            nv=n,
+            state=(self.offsets[PtcSection.ACTOR_W], self.offsets[PtcSection.EXP]),
+            header=PTC_HEAD,
+        )
+
+    @property
+    def guard(self) -> int:
+        """Offset of the step guard in fw."""
+        return self.offsets[PtcSection.GUARD]
 
     def _bind(self) -> None:
         """Named views of fw (rebuilt after unpickling: views do not survive it)."""
@@ -439,10 +465,12 @@ class PTCWorkspace:
         return float(self.fw[PtcScalar.J])
 
     def reset(self) -> None:
-        """Zero the history, weights, diagnostics, scratch, Ĵ and the step counter."""
-        self.fw[self.offsets[PtcSection.RING] :] = 0.0
+        """Zero the history, weights, diagnostics, scratch, Ĵ and the step counter; the guard
+        accepts any first t."""
+        self.fw[self.offsets[PtcSection.RING] : self.guard] = 0.0
         self.fw[PtcScalar.J] = 0.0
         self.iw[PtcHeader.STEP] = 0
+        reset_guard(self.fw, self.guard)
 
     def warm_up(self) -> None:
         """Compile (or load from the cache) both kernels on a scratch copy of the workspace."""
