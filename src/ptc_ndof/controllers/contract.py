@@ -131,6 +131,7 @@ def result_error(arrays: tuple[np.ndarray, ...]) -> ControllerInputError:
 
 _F64 = np.dtype(np.float64)
 _KERNEL: list[Any] = []
+_RESULT_KERNEL: list[Any] = []
 
 
 def _all_finite(a: np.ndarray, b: np.ndarray, c: np.ndarray, d: np.ndarray, e: np.ndarray) -> bool:
@@ -151,3 +152,32 @@ def _finite() -> Any:
 
         _KERNEL.append(njit(cache=True, nogil=True)(_all_finite))
     return _KERNEL[0]
+
+
+def _step_result_finite(tau: np.ndarray, diagnostics: np.ndarray, J: float) -> bool:
+    """τ (n,), the (rows, n) diagnostics and Ĵ are all finite (x · 0 is NaN for NaN and inf)."""
+    total = J * 0.0
+    for i in range(tau.shape[0]):
+        total += tau[i] * 0.0
+    for r in range(diagnostics.shape[0]):
+        for i in range(diagnostics.shape[1]):
+            total += diagnostics[r, i] * 0.0
+    return total == 0.0
+
+
+def result_finite(tau: Any, diagnostics: Any, J: float) -> bool:
+    """:func:`_step_result_finite` compiled on first use (float arrays; others: numpy)."""
+    if not (
+        isinstance(tau, np.ndarray)
+        and tau.dtype == _F64
+        and tau.ndim == 1
+        and isinstance(diagnostics, np.ndarray)
+        and diagnostics.dtype == _F64
+        and diagnostics.ndim == 2
+    ):
+        return bool(np.isfinite(tau).all() and np.isfinite(diagnostics).all() and np.isfinite(J))
+    if not _RESULT_KERNEL:
+        from numba import njit
+
+        _RESULT_KERNEL.append(njit(cache=True, nogil=True)(_step_result_finite))
+    return bool(_RESULT_KERNEL[0](tau, diagnostics, float(J)))

@@ -32,7 +32,7 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
-from ptc_ndof.controllers.contract import check_inputs, check_time, result_error
+from ptc_ndof.controllers.contract import check_inputs, check_time, result_error, result_finite
 from ptc_ndof.controllers.kernels.layout import Guard, Status
 from ptc_ndof.errors import ControllerInputError
 
@@ -206,12 +206,7 @@ def generic_step(ctrl: Any, t: Any, arrays: tuple[Any, ...]) -> np.ndarray:
     except BaseException:
         ctrl.restore(saved)
         raise
-    if not (
-        np.isfinite(tau).all()
-        and np.isfinite(ctrl.diagnostics).all()
-        and np.isfinite(ctrl.J_hat)
-        and ctrl.state_finite()
-    ):
+    if not (result_finite(tau, ctrl.diagnostics, ctrl.J_hat) and ctrl.state_finite()):
         ctrl.restore(saved)
         raise result_error(checked)
     ctrl._t_last = t

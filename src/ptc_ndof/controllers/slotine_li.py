@@ -22,15 +22,29 @@ Projections (``projection``):
   scalar Γ this is the Lyapunov-preserving projection of the classic analysis).
 - ``"consistent"``: each body's pseudo-inertia J ⪰ ``consistency_margin`` · λ_min(J(0)) by
   eigenvalue clipping (Wensing, Kim & Slotine 2018), friction coefficients ≥ 0.
+
+One controller class; the backend is a stepper from :data:`STEPPERS`: ``"numpy"``
+(:class:`NumpySlotineLiStepper`, the reference, here: Y from two regressor calls) or
+``"numba"`` (:class:`ptc_ndof.controllers.compiled_rivals.NumbaSlotineLiStepper`: one O(n)
+kernel for Y θ̂ and Yᵀ s without forming Y, :mod:`ptc_ndof.controllers.kernels.slotine_li`),
+for arms of one-DOF revolute, prismatic and continuous joints (others run the reference).
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any, ClassVar
 
 import numpy as np
 
-from ptc_ndof.controllers.base import Controller, per_joint, positive_scalar
+from ptc_ndof.controllers.base import (
+    Diag,
+    SteppedController,
+    check_backend,
+    per_joint,
+    positive_scalar,
+)
+from ptc_ndof.controllers.compiled_rivals import NumbaSlotineLiStepper
 from ptc_ndof.errors import ParameterError, ShapeError
 from ptc_ndof.laws.regressor import (
     SlotineLiRegressor,
@@ -70,6 +84,8 @@ class SlotineLiParams:
         friction: Add viscous and Coulomb columns per joint (θ̂ starts at 0 for them).
         friction_eps: rad/s, velocity scale of the smoothed Coulomb column tanh(v/ε).
         dt: s, control period (the Euler step of θ̂).
+        backend: "numba" (the compiled O(n) kernel,
+            :mod:`ptc_ndof.controllers.kernels.slotine_li`) or "numpy" (the reference).
     """
 
     lam: Gain = 10.0
@@ -83,8 +99,10 @@ class SlotineLiParams:
     friction: bool = False
     friction_eps: float = 1e-2
     dt: float = 1e-3
+    backend: str = "numba"
 
     def __post_init__(self) -> None:
+        check_backend(self.backend)
         for name, value, allowed in (
             ("kd_units", self.kd_units, KD_UNITS),
             ("gamma_scaling", self.gamma_scaling, ("relative", "none")),
@@ -104,11 +122,67 @@ class SlotineLiParams:
         positive_scalar("dt", self.dt, "s")
 
 
-class SlotineLi(Controller):
-    """Slotine–Li adaptive controller on the nominal model's parameters (numpy reference).
+class NumpySlotineLiStepper:
+    """The plain-numpy reference step of Slotine–Li; owns θ̂. It calls the controller's
+    ``regressor`` (Y from two ``pin.computeJointTorqueRegressor`` calls) at every step."""
+
+    J_hat = 0.0
+
+    def __init__(self, ctrl: SlotineLi) -> None:
+        self.ctrl = ctrl
+        self.diagnostics = np.zeros((len(Diag), ctrl.n))
+        self.theta_hat = ctrl.theta0.copy()
+
+    def reset(self) -> None:
+        """θ̂ back to θ̂(0), diagnostics cleared."""
+        self.theta_hat[:] = self.ctrl.theta0
+        self.diagnostics[:] = 0.0
+
+    def snapshot(self) -> Any:
+        """θ̂ and the diagnostics."""
+        return self.theta_hat.copy(), self.diagnostics.copy()
+
+    def restore(self, saved: Any) -> None:
+        """Put back what :meth:`snapshot` copied."""
+        self.theta_hat[:], self.diagnostics[...] = saved
+
+    def state_finite(self) -> bool:
+        """θ̂ is finite."""
+        return bool(np.isfinite(self.theta_hat).all())
+
+    def step(
+        self,
+        t: float,
+        q: np.ndarray,
+        v: np.ndarray,
+        q_ref: np.ndarray,
+        v_ref: np.ndarray,
+        a_ref: np.ndarray,
+    ) -> np.ndarray:
+        """τ = Y θ̂ + K_D s, then θ̂ += dt Γ Yᵀ s and the projection."""
+        c = self.ctrl
+        e1 = c.nominal.position_error(q, q_ref)
+        e2 = v_ref - v
+        lam = c.lam
+        s = e2 + lam * e1
+        self.diagnostics[Diag.E1], self.diagnostics[Diag.S] = e1, s
+        v_r, a_r = v_ref + lam * e1, a_ref + lam * e2
+        if not c.adaptive:  # θ̂ ≡ θ̂(0) (friction entries 0): two RNEAs, no regressor
+            return c.regressor.torque(q, v, v_r, a_r) + c.K_D * s
+        Y = c.regressor(q, v, v_r, a_r)
+        tau = Y @ self.theta_hat + c.K_D * s
+        self.theta_hat += c.params.dt * c.Gamma * (Y.T @ s)
+        c.project(self.theta_hat)
+        return tau
+
+
+class SlotineLi(SteppedController):
+    """Slotine–Li adaptive controller on the nominal model's parameters, stepped by the
+    backend of ``params.backend`` (:data:`STEPPERS`).
 
     After each step ``theta_hat`` holds θ̂_{k+1}; ``theta0`` is θ̂(0); ``regressor`` is the
-    Y(q, v, v_r, a_r) evaluator.
+    Y(q, v, v_r, a_r) evaluator (the reference's: assigning another one runs the numpy
+    reference, which calls it at every step).
     """
 
     name = "slotine-li"
@@ -116,6 +190,10 @@ class SlotineLi(Controller):
     colour = "#8c564b"
     Params = SlotineLiParams
     has_sliding_surface = True
+    steppers: ClassVar[dict[str, Any]] = {
+        "numpy": NumpySlotineLiStepper,
+        "numba": NumbaSlotineLiStepper,
+    }
 
     def __init__(self, robot: Robot, params: SlotineLiParams) -> None:
         super().__init__(robot, params)
@@ -125,19 +203,46 @@ class SlotineLi(Controller):
         if params.kd_units == "mass":
             kd = kd * np.diag(robot.mass_matrix(robot.q_home))
         self.K_D = kd
-        self.regressor = SlotineLiRegressor(
+        self._regressor: Any = SlotineLiRegressor(
             robot, friction=bool(params.friction), friction_eps=float(params.friction_eps)
         )
-        p = self.regressor.n_params
+        p = self._regressor.n_params
+        self.n_inertial = self._regressor.n_inertial
         self.theta0 = np.concatenate(
-            [inertial_parameters(robot), np.zeros(p - self.regressor.n_inertial)]
+            [inertial_parameters(robot), np.zeros(p - self._regressor.n_inertial)]
         )
         self.Gamma = self._gamma(params, p)
         self.adaptive = bool(np.any(self.Gamma > 0))
         self._radius = params.norm_bound * float(np.linalg.norm(self.theta0))
-        lam_min = np.linalg.eigvalsh(pseudo_inertia(self.theta0[: self.regressor.n_inertial]))
+        lam_min = np.linalg.eigvalsh(pseudo_inertia(self.theta0[: self.n_inertial]))
         self._floor = params.consistency_margin * np.maximum(lam_min[:, 0], 0.0)
-        self.theta_hat = self.theta0.copy()
+        self._custom_regressor = False
+        self._start()
+
+    def backend_for(self, params: SlotineLiParams) -> str:
+        """``params.backend``, except "numpy" for a replaced ``regressor`` (only the reference
+        calls it) and for joints the kernel does not handle."""
+        if self._custom_regressor or not NumbaSlotineLiStepper.handles(self.robot):
+            return "numpy"
+        return params.backend
+
+    @property
+    def regressor(self) -> Any:
+        """Y(q, v, v_r, a_r) (:class:`~ptc_ndof.laws.regressor.SlotineLiRegressor`)."""
+        return self._regressor
+
+    @regressor.setter
+    def regressor(self, value: Any) -> None:
+        theta = self.theta_hat.copy()
+        self._regressor, self._custom_regressor = value, True
+        if not isinstance(self.stepper, NumpySlotineLiStepper):
+            self._start()  # the reference, the one that calls it, from the same θ̂
+            self.theta_hat[:] = theta
+
+    @property
+    def theta_hat(self) -> np.ndarray:
+        """θ̂ after the last step (the stepper's array)."""
+        return self.stepper.theta_hat  # type: ignore[attr-defined]
 
     def _gamma(self, params: SlotineLiParams, p: int) -> np.ndarray:
         """Γ (p,) from the parameters: broadcast, validate, optionally scale by |θ̂(0)|²."""
@@ -164,48 +269,23 @@ class SlotineLi(Controller):
             gamma = gamma * (scale + floor) ** 2
         return gamma
 
-    def reset(self) -> None:
-        """θ̂ back to θ̂(0), diagnostics cleared."""
-        super().reset()
-        self.theta_hat[:] = self.theta0
-
-    def step(
-        self,
-        t: float,
-        q: np.ndarray,
-        v: np.ndarray,
-        q_ref: np.ndarray,
-        v_ref: np.ndarray,
-        a_ref: np.ndarray,
-    ) -> np.ndarray:
-        e1 = self.nominal.position_error(q, q_ref)
-        e2 = v_ref - v
-        lam = self.lam
-        s = e2 + lam * e1
-        self.e1[:], self.s[:] = e1, s
-        v_r, a_r = v_ref + lam * e1, a_ref + lam * e2
-        if not self.adaptive:  # θ̂ ≡ θ̂(0) (friction entries 0): two RNEAs, no regressor
-            return self.regressor.torque(q, v, v_r, a_r) + self.K_D * s
-        Y = self.regressor(q, v, v_r, a_r)
-        tau = Y @ self.theta_hat + self.K_D * s
-        self.theta_hat += self.params.dt * self.Gamma * (Y.T @ s)
-        self._project()
-        return tau
-
-    def _project(self) -> None:
-        """Apply the configured projection to θ̂ in place."""
+    def project(self, theta_hat: np.ndarray) -> None:
+        """Apply the configured projection to ``theta_hat`` in place."""
         kind = self.params.projection
         if kind == "norm":
-            delta = self.theta_hat - self.theta0
+            delta = theta_hat - self.theta0
             norm = float(np.linalg.norm(delta))
             if norm > self._radius:
-                self.theta_hat[:] = self.theta0 + delta * (self._radius / norm)
+                theta_hat[:] = self.theta0 + delta * (self._radius / norm)
         elif kind == "consistent":
-            k = self.regressor.n_inertial
-            inertial = self.theta_hat[:k]
-            project_consistent(inertial, self._floor)
-            np.maximum(self.theta_hat[k:], 0.0, out=self.theta_hat[k:])
+            k = self.n_inertial
+            project_consistent(theta_hat[:k], self._floor)
+            np.maximum(theta_hat[k:], 0.0, out=theta_hat[k:])
 
     def describe(self) -> dict[str, object]:
         """Parameters plus the size of θ."""
         return {**super().describe(), "n_params": int(self.theta0.size)}
+
+
+STEPPERS = SlotineLi.steppers
+"""Slotine–Li's backends by name."""

@@ -253,3 +253,132 @@ def ntsmc_layout(n: int) -> tuple[int, int, int, int]:
     diag = NTSMC_GAINS_AT + len(NtsmcGain) * n
     u = diag + len(Diag) * n
     return NTSMC_GAINS_AT, diag, u, u + n
+
+
+# --- the rivals: CT-PID, PT-SMC, Slotine–Li ---------------------------------------------------
+# Their workspaces keep every number, counts and flags too, as float64 (exact below 2⁵³):
+# [slots] [per-joint gains (rows, n)] [sections...] [the step guard].
+
+
+class CtpidSlot(IntEnum):
+    """Leading slots of a CT-PID workspace."""
+
+    N = 0
+    E1_GIVEN = 1
+    LIMITED = 2  # a torque limit is set: conditional integration and clipping
+    DT = 3
+
+
+class CtpidGain(IntEnum):
+    """Rows of the CT-PID gain block."""
+
+    KP = 0
+    KI = 1
+    KD = 2
+    I_LIM = 3  # rad·s, |z| bound (inf: none)
+    TAU_LIM = 4  # N·m (inf: none)
+
+
+def ctpid_layout(n: int) -> tuple[int, int, int, int, int]:
+    """Offsets of the gains, the diagnostics, the integral z, u, and the guard."""
+    gains = len(CtpidSlot)
+    diag = gains + len(CtpidGain) * n
+    z = diag + len(Diag) * n
+    u = z + n
+    return gains, diag, z, u, u + n
+
+
+class PtsmcSlot(IntEnum):
+    """Leading slots of a PT-SMC workspace."""
+
+    N = 0
+    E1_GIVEN = 1
+    RATE = 2  # 1/s, 1 / (p Tc)
+    P = 3
+    ONE_MINUS_P = 4
+    PHI = 5  # boundary layer φ (0: sign switching)
+    PHI_NEG_P = 6  # φ^(-p), the slope of the linear core inside the layer
+
+
+class PtsmcGain(IntEnum):
+    """Rows of the PT-SMC gain block."""
+
+    LAM = 0
+    K = 1
+
+
+def ptsmc_layout(n: int) -> tuple[int, int, int, int]:
+    """Offsets of the gains, the diagnostics, u, and the guard."""
+    gains = len(PtsmcSlot)
+    diag = gains + len(PtsmcGain) * n
+    u = diag + len(Diag) * n
+    return gains, diag, u, u + n
+
+
+class SlSlot(IntEnum):
+    """Leading slots of a Slotine–Li workspace (:mod:`ptc_ndof.controllers.kernels.slotine_li`)."""
+
+    N = 0  # nv = the number of (one-DOF) joints
+    NP = 1  # parameters: 10 per body, then 2 n friction coefficients if FRICTION
+    E1_GIVEN = 2
+    ADAPT = 3  # Γ ≠ 0: θ̂ is integrated (else the torque of θ̂(0), no adjoint pass)
+    FRICTION = 4
+    EPS = 5  # rad/s, ε of the smoothed Coulomb column tanh(v / ε)
+    DT = 6
+    NORM = 7  # 1: project θ̂ back onto ‖θ̂ - θ̂(0)‖ ≤ RADIUS
+    RADIUS = 8
+
+
+class SlJoint(IntEnum):
+    """One joint's row of the kinematic table: where it hangs and how it moves."""
+
+    PARENT = 0  # the parent joint (0: the base)
+    PRISMATIC = 1  # 0: revolute, 1: prismatic
+    UNBOUNDED = 2  # 1: a continuous joint, q = (cos θ, sin θ)
+    IQ = 3
+    IV = 4
+    AXIS = 5  # (3,) unit axis in the joint frame
+    R = 8  # (3, 3) row-major rotation of the joint placement (parent frame ← joint frame)
+    P = 17  # (3,) translation of the joint placement
+    WIDTH = 20
+
+
+class SlScratch(IntEnum):
+    """One joint's row of the step's scratch: its placement now and its spatial vectors
+    (motion: linear then angular; force: force then moment), in the joint frame."""
+
+    R = 0  # (3, 3) liMi rotation
+    P = 9  # (3,) liMi translation
+    V1 = 12  # body velocity of the first polarisation point, x1 = (v + v_r/4)/√2
+    V2 = 18  # of the second, x2 = v - v_r/4
+    W = 24  # of the sliding variable s (the adjoint pass)
+    A1 = 30  # body accelerations of the two points (with gravity)
+    A2 = 36
+    F = 42  # 2 f1 - f2, then the subtree's sum
+    WIDTH = 48
+
+
+SL_SECTIONS = ("gains", "gravity", "joints", "theta0", "gamma", "theta", "diag", "dof", "temp")
+"""The Slotine–Li sections in memory order, then the per-joint scratch and the guard."""
+
+
+def sl_layout(n: int, n_params: int) -> dict[str, int]:
+    """Offsets of the Slotine–Li sections (``guard``: the step guard)."""
+    sizes = {
+        "gains": 2 * n,  # Λ, K_D
+        "gravity": 6,  # a0 = -g, a spatial motion
+        "joints": SlJoint.WIDTH * n,
+        "theta0": n_params,
+        "gamma": n_params,
+        "theta": n_params,  # θ̂: the run state, with the diagnostics after it
+        "diag": len(Diag) * n,
+        "dof": 4 * n,  # per velocity index: x1, a_r / 2, x2, s
+        "temp": 10,  # one body's Yᵀs
+        "scratch": SlScratch.WIDTH * n,
+    }
+    offsets, at = {}, len(SlSlot)
+    for name, size in sizes.items():
+        offsets[name] = at
+        at += size
+    offsets["guard"] = at
+    return offsets
