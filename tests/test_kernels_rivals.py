@@ -1,5 +1,5 @@
-"""The rivals' compiled steps (CT-PID, CT-PD, PT-SMC, Slotine–Li, backend="numba") against their numpy
-references, as tests/test_kernels.py does for PTC-RLC and NTSMC.
+"""The rivals' compiled steps (CT-PID, CT-PD, PT-SMC, Slotine–Li, backend="numba") against
+their numpy references, as tests/test_kernels.py does for PTC-RLC and NTSMC.
 
 Tolerance, per joint over the whole run: max_t |x_fast - x_ref| <= 1e-12 · max(1, max_t |x_ref|)
 (peak-relative: see tests/test_kernels.py). Closed loop: each backend on its own plant, a few

@@ -63,12 +63,13 @@ def fused_rnea_step(
     through its entry point: τ comes from ``pin.rnea``, fw is ours; None: no after-kernel);
     None for continuous joints (pin.difference comes first there: the generic checked step)."""
     from ptc_ndof.controllers.guarded import rnea_step
+    from ptc_ndof.controllers.kernels.guard import one_signature
     from ptc_ndof.numerics.dispatch import entry_point
 
     if not nominal.euclidean:
         return None
     finish = entry_point(after, 2) if after is not None else None
-    return rnea_step(control, finish, work.fw, work.u, work.guard, nominal)
+    return rnea_step(one_signature(control, 6), finish, work.fw, work.u, work.guard, nominal)
 
 
 class NumbaPtcStepper(GuardedWork):

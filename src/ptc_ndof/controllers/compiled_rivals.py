@@ -222,11 +222,12 @@ class NumbaSlotineLiStepper(GuardedWork):
         """The fused checked step: guard, law and result check in one kernel call (None for
         continuous joints and for the consistency projection: the generic checked step)."""
         from ptc_ndof.controllers.guarded import direct_step
+        from ptc_ndof.controllers.kernels.guard import one_signature
         from ptc_ndof.controllers.kernels.slotine_li import sl_control_checked
 
         if not self.nominal.euclidean or self.project is not None:
             return None
-        return direct_step(sl_control_checked, self.work.fw, self.work.guard)
+        return direct_step(one_signature(sl_control_checked, 7), self.work.fw, self.work.guard)
 
     def reset(self) -> None:
         """θ̂ back to θ̂(0), diagnostics cleared."""

@@ -10,6 +10,11 @@ Modules, one concept each:
 - :mod:`~ptc_ndof.controllers.kernels.layout`: the workspace layouts (IntEnums; no numba import);
 - :mod:`~ptc_ndof.controllers.kernels.ptc`: PTC-RLC / Baseline kernels and :class:`PTCWorkspace`;
 - :mod:`~ptc_ndof.controllers.kernels.ntsmc`: the NTSMC kernel and :class:`NTSMCWorkspace`;
+- :mod:`~ptc_ndof.controllers.kernels.ctpid`, :mod:`~ptc_ndof.controllers.kernels.ptsmc`,
+  :mod:`~ptc_ndof.controllers.kernels.slotine_li`: the rivals' kernels (CT-PID and CT-PD,
+  PT-SMC, Slotine–Li) and their workspaces;
+- :mod:`~ptc_ndof.controllers.kernels.guard` (the step guard of the checked
+  ``Controller.step``) and :mod:`~ptc_ndof.controllers.kernels.ptc_guarded` (PTC-RLC behind it);
 
 The true plant's kernels live next to the plant, in :mod:`ptc_ndof.plant.kernel`.
 
@@ -57,11 +62,23 @@ def __getattr__(name: str) -> Any:
 
 
 def _dispatchers() -> tuple[Any, ...]:
-    """The kernels called from Python (their callees are compiled into them)."""
+    """The kernels the simulation loop calls from Python (their callees are compiled into
+    them; the guarded kernels of the checked step compile when a checked step is first built)."""
+    from ptc_ndof.controllers.kernels.ctpid import ctpid_control, ctpid_integrate
     from ptc_ndof.controllers.kernels.ntsmc import ntsmc_control
     from ptc_ndof.controllers.kernels.ptc import ptc_control, ptc_critic
+    from ptc_ndof.controllers.kernels.ptsmc import ptsmc_control
+    from ptc_ndof.controllers.kernels.slotine_li import sl_control
 
-    return (ptc_control, ptc_critic, ntsmc_control)
+    return (
+        ptc_control,
+        ptc_critic,
+        ntsmc_control,
+        ctpid_control,
+        ctpid_integrate,
+        ptsmc_control,
+        sl_control,
+    )
 
 
 def warm_up() -> None:
@@ -95,3 +112,39 @@ def warm_up() -> None:
         e1_given=False,
     ).warm_up()
     NTSMCWorkspace(np.ones((len(NtsmcGain), 2)), 5.0 / 3.0, 0.0, e1_given=False).warm_up()
+    _warm_up_rivals()
+
+
+def _warm_up_rivals() -> None:
+    """CT-PID, PT-SMC and Slotine–Li kernels on two-joint workspaces (a two-link model)."""
+    import numpy as np
+    import pinocchio as pin
+
+    from ptc_ndof.controllers.kernels.ctpid import CtpidWorkspace
+    from ptc_ndof.controllers.kernels.layout import CtpidGain, PtsmcGain
+    from ptc_ndof.controllers.kernels.ptsmc import PtsmcWorkspace
+    from ptc_ndof.controllers.kernels.slotine_li import SlWorkspace, joint_table
+
+    CtpidWorkspace(np.ones((len(CtpidGain), 2)), 1e-3, e1_given=False).warm_up()
+    PtsmcWorkspace(
+        np.ones((len(PtsmcGain), 2)), Tc=1.0, p=0.5, boundary_layer=0.05, dt=1e-3, e1_given=False
+    ).warm_up()
+    model, parent = pin.Model(), 0
+    for i in range(2):
+        parent = model.addJoint(parent, pin.JointModelRZ(), pin.SE3.Identity(), f"j{i}")
+        model.appendBodyToJoint(parent, pin.Inertia.Identity(), pin.SE3.Identity())
+    theta, ones = np.ones(20), np.ones(2)
+    SlWorkspace(
+        joint_table(model),
+        model.gravity,
+        ones,
+        ones,
+        theta,
+        theta,
+        friction=False,
+        friction_eps=0.01,
+        dt=1e-3,
+        radius=None,
+        e1_given=False,
+        nq=2,
+    ).warm_up(np.zeros(2))

@@ -15,7 +15,6 @@ import numpy as np
 from numba import njit
 
 from ptc_ndof.controllers.kernels.guard import (
-    CHECKED_SIGNATURE,
     guard_begin,
     guard_commit_u,
     guard_finish,
@@ -97,7 +96,7 @@ def ctpid_integrate(tau: np.ndarray, fw: np.ndarray) -> None:
         fw[o_z + i] = min(max(fw[o_z + i] + grow, -bound), bound)
 
 
-@njit(CHECKED_SIGNATURE, cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy")
 def ctpid_control_checked(
     t: float,
     q: np.ndarray,
@@ -114,7 +113,7 @@ def ctpid_control_checked(
     return status
 
 
-@njit(CHECKED_SIGNATURE, cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy")
 def ctpd_control_checked(
     t: float,
     q: np.ndarray,

@@ -6,8 +6,9 @@ that t follows the last accepted t by dt (the rule of
 :func:`ptc_ndof.controllers.contract.check_time`, bit for bit), then backs up the law's mutable
 words and only then lets the law run. The after-kernel ends with :func:`guard_end`: the torque
 and the law's state must be finite, and only then does t become the last accepted t. Types
-are checked by numba itself: the guarded kernels have one explicit signature (float64 t, writable
-C-contiguous float64 1-D arrays), so anything else raises TypeError before any work, and
+are checked by numba itself: the guarded kernels have one signature (:func:`one_signature`:
+float64 t, writable C-contiguous float64 1-D arrays), so anything else raises TypeError before
+any work, and
 the Python slow path (:mod:`ptc_ndof.controllers.guarded`) converts or refuses it with the
 contract's messages. The guard's slots are :class:`~ptc_ndof.controllers.kernels.layout.Guard`,
 at the end of the workspace.
@@ -21,6 +22,7 @@ at no cost when there is one thread.
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 from numba import njit
@@ -28,8 +30,23 @@ from numba import njit
 from ptc_ndof.controllers.kernels.layout import GUARD_LEN, U_LIMIT, Guard, Status
 from ptc_ndof.numerics.fastmath import U
 
-CHECKED_SIGNATURE = "int64(float64, " + ", ".join(["float64[::1]"] * 6) + ")"
-"""The one signature of every guarded control kernel: (t, q, v, q_ref, v_ref, a_ref, fw)."""
+
+def one_signature(kernel: Any, n_arrays: int) -> Any:
+    """``kernel`` compiled (or loaded from the cache) for a float64 t then ``n_arrays``
+    writable C-contiguous float64 1-D arrays, and for nothing else: a call with other types
+    raises TypeError before any work (numba would otherwise compile a variant for them).
+
+    The guarded kernels are compiled here, when a controller's checked step is first built
+    (a run that never calls ``step`` never compiles them).
+    """
+    from numba import types
+
+    signature = (types.float64,) + (types.Array(types.float64, 1, "C"),) * n_arrays
+    if signature not in kernel.overloads:
+        kernel.compile(signature)
+    kernel.disable_compile()
+    return kernel
+
 
 _TINY = 5e-324  # math.ulp(0.0), the smallest subnormal
 _OK, _SHAPE, _VALUE, _TIME, _RESULT, _BUSY = (

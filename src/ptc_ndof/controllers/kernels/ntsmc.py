@@ -14,7 +14,6 @@ import numpy as np
 from numba import njit
 
 from ptc_ndof.controllers.kernels.guard import (
-    CHECKED_SIGNATURE,
     guard_begin,
     guard_commit_u,
     init_guard,
@@ -87,7 +86,7 @@ def _guard_at(fw: np.ndarray) -> int:
     return NTSMC_GAINS_AT + (NTSMC_N_GAINS + N_DIAG + 1) * n
 
 
-@njit(CHECKED_SIGNATURE, cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy")
 def ntsmc_control_checked(
     t: float,
     q: np.ndarray,

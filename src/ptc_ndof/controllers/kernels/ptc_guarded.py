@@ -14,7 +14,6 @@ import numpy as np
 from numba import njit
 
 from ptc_ndof.controllers.kernels.guard import (
-    CHECKED_SIGNATURE,
     guard_begin,
     guard_finish,
     tau_finite,
@@ -33,7 +32,7 @@ _OFF = PtcHeader.OFFSETS
 _RESULT = int(Status.RESULT)
 
 
-@njit(CHECKED_SIGNATURE, cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy")
 def ptc_control_checked(
     t: float,
     q: np.ndarray,

@@ -15,7 +15,6 @@ import numpy as np
 from numba import njit
 
 from ptc_ndof.controllers.kernels.guard import (
-    CHECKED_SIGNATURE,
     guard_begin,
     guard_commit_u,
     init_guard,
@@ -74,7 +73,7 @@ ptsmc_control = njit(cache=True, error_model="numpy")(_ptsmc_control)
 _ptsmc_control_inlined = njit(error_model="numpy", inline="always")(_ptsmc_control)
 
 
-@njit(CHECKED_SIGNATURE, cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy")
 def ptsmc_control_checked(
     t: float,
     q: np.ndarray,

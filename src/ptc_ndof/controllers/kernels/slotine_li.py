@@ -39,9 +39,6 @@ from ptc_ndof.controllers.kernels.layout import (
     sl_layout,
 )
 
-CHECKED_SIGNATURE_TAU = "int64(float64, " + ", ".join(["float64[::1]"] * 7) + ")"
-"""(t, q, v, q_ref, v_ref, a_ref, fw, tau) → Status: the guarded kernel writes τ into tau."""
-
 _R2 = 1.0 / math.sqrt(2.0)
 _HEAD = len(SlSlot)
 _W, _S = int(SlJoint.WIDTH), int(SlScratch.WIDTH)
@@ -358,7 +355,7 @@ sl_control = njit(cache=True, error_model="numpy")(_sl_law)
 _sl_law_inlined = njit(error_model="numpy", inline="always")(_sl_law)
 
 
-@njit(CHECKED_SIGNATURE_TAU, cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy")
 def sl_control_checked(
     t: float,
     q: np.ndarray,
