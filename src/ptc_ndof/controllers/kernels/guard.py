@@ -153,7 +153,7 @@ def _back_up(fw: np.ndarray, g: int) -> None:
         fw[b + i] = fw[lo + i]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def guard_commit(fw: np.ndarray, g: int) -> int:
     """Accept the step if the law's state fw[LO:HI] is finite: t becomes the last t; a
     Status. The claim is kept (the caller releases it once it is done with fw)."""
@@ -164,7 +164,7 @@ def guard_commit(fw: np.ndarray, g: int) -> int:
     return _OK
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def guard_finish(fw: np.ndarray, g: int) -> int:
     """:func:`guard_commit`, then release the claim if the step is accepted; a Status (on
     RESULT the caller rolls back, :func:`rollback`)."""
@@ -174,7 +174,7 @@ def guard_finish(fw: np.ndarray, g: int) -> int:
     return status
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def guard_end(tau: np.ndarray, fw: np.ndarray, g: int) -> int:
     """The end of a guarded step in an after-kernel: τ must be finite too, then
     :func:`guard_finish`; a Status."""
@@ -183,7 +183,7 @@ def guard_end(tau: np.ndarray, fw: np.ndarray, g: int) -> int:
     return guard_finish(fw, g)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def guard_commit_u(fw: np.ndarray, g: int, o_u: int, n: int) -> int:
     """:func:`guard_commit` for a law without an after-kernel: u (fw[o_u : o_u + n]) must be
     finite and within ±U_LIMIT too, which keeps the torque ``pin.rnea`` makes of it finite."""
@@ -195,18 +195,22 @@ def guard_commit_u(fw: np.ndarray, g: int, o_u: int, n: int) -> int:
     return guard_commit(fw, g)
 
 
-@njit(cache=True, fastmath={"reassoc"})
+_EXPONENT = np.int64(0x7FF0000000000000)  # the exponent bits: all ones for NaN and ±inf
+
+
+@njit(cache=True, inline="always")
 def _span_finite(x: np.ndarray, lo: int, hi: int) -> bool:
-    """Every x[lo:hi] is finite: Σ x·0 is 0 then, NaN otherwise (x·0 is NaN for NaN and
-    ±inf). ``reassoc`` lets LLVM vectorise the sum (≈ 0.1 ns a value, 20× a compare loop);
-    it cannot drop the product (that needs ``nnan``)."""
-    acc = 0.0
+    """Every x[lo:hi] is finite, from the bits: the largest exponent field among them is
+    below all ones. An integer max, which LLVM vectorises without fast-math flags (so it can
+    be inlined into any kernel, unlike a floating-point reduction)."""
+    bits = x.view(np.int64)
+    top = np.int64(0)
     for i in range(lo, hi):
-        acc += x[i] * 0.0
-    return acc == 0.0
+        top = max(top, bits[i] & _EXPONENT)
+    return top != _EXPONENT
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def tau_finite(tau: np.ndarray) -> bool:
     """Every entry of τ is finite (checked before an after-kernel feeds τ to the state)."""
     return _span_finite(tau, U(0), U(tau.shape[0]))
