@@ -268,3 +268,56 @@ def test_pickle_round_trip(robots: dict, controller: str) -> None:
     args = (3e-3, built.q0, built.v0, *built.reference(3e-3))
     np.testing.assert_array_equal(copy.step(*args), ctrl.step(*args))
     assert np.shares_memory(copy.s, copy.stepper.work.fw) and np.array_equal(copy.s, ctrl.s)
+
+
+def test_rival_and_guarded_kernels_do_not_allocate() -> None:
+    """As tests/test_kernels.py checks for PTC-RLC and NTSMC (NUMBA_NRT_STATS=1, driven from a
+    compiled loop): 200 steps allocate as much as 10, for the rivals' kernels and for the
+    guarded kernels of the checked step."""
+    probe = """
+import numpy as np, ptc_ndof
+from numba import njit
+from numba.core.runtime import rtsys
+from ptc_ndof.controllers.kernels import ctpid, ptsmc, slotine_li, ptc_guarded
+from ptc_ndof.controllers.kernels.layout import Guard
+from ptc_ndof.scenario import Scenario
+
+@njit
+def drive(steps, q, v, qr, vr, ar, tau, fw_pid, fw_smc, fw_sl, fw_ptc, fw_sl2):
+    for k in range(steps):
+        t = 0.67 + 1e-3 * k
+        ctpid.ctpid_control(t, q, v, qr, vr, ar, fw_pid)
+        ctpid.ctpid_integrate(tau, fw_pid)
+        ptsmc.ptsmc_control(t, q, v, qr, vr, ar, fw_smc)
+        slotine_li.sl_control(t, q, v, qr, vr, ar, fw_sl, tau)
+        ptc_guarded.ptc_control_checked(t, q, v, qr, vr, ar, fw_ptc)
+        ptc_guarded.ptc_after_checked(tau, fw_ptc)
+        slotine_li.sl_control_checked(t, q, v, qr, vr, ar, fw_sl2, tau)
+
+built = Scenario(robot="chain:5", duration=0.2, Tc=1.0).build()
+work = {name: ptc_ndof.make_controller(name, built.nominal).stepper.work.fw
+        for name in ("ctpid", "ptsmc", "slotine-li")}
+guarded = (built.controller, ptc_ndof.make_controller("slotine-li", built.nominal))
+args = (built.q0, np.zeros(5), *built.reference(0.0), np.ones(5), work["ctpid"], work["ptsmc"],
+        work["slotine-li"], *(c.stepper.work.fw for c in guarded))
+drive(1, *args)
+counts = []
+for steps in (10, 200):
+    for c in guarded:  # a fresh run: the step guard takes any first t
+        c.reset()
+    before = rtsys.get_allocation_stats()
+    drive(steps, *args)
+    after = rtsys.get_allocation_stats()
+    counts.append(after.alloc - before.alloc + after.mi_alloc - before.mi_alloc)
+assert all(c.stepper.work.fw[c.stepper.work.guard + Guard.STARTED] == 1.0 for c in guarded)
+print(counts[1] - counts[0])
+"""
+    import os
+    import subprocess
+    import sys
+
+    env = {**os.environ, "NUMBA_NRT_STATS": "1"}
+    out = subprocess.run(
+        [sys.executable, "-c", probe], check=True, capture_output=True, text=True, env=env
+    ).stdout
+    assert out.split()[-1] == "0", out

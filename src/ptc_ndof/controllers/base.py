@@ -134,6 +134,9 @@ class Controller(ABC):
         self.diagnostics = np.zeros((len(Diag), self.n))
         self._sizes = (robot.nq, robot.nv, robot.nq, robot.nv, robot.nv)
         self._lock = threading.Lock()
+        # the checked step, an instance attribute (a class attribute of the same name would
+        # keep CPython from specialising the look-up in step: ≈ 0.1 µs a call)
+        self._checked = self._generic_checked
 
     @classmethod
     def build(cls, robot: Robot, params: Any = None, **overrides: Any) -> Controller:
@@ -176,9 +179,11 @@ class Controller(ABC):
         """
         return self._checked(t, q, v, q_ref, v_ref, a_ref)
 
-    def _checked(self, t: Any, q: Any, v: Any, q_ref: Any, v_ref: Any, a_ref: Any) -> np.ndarray:
-        """The generic checked step (a compiled stepper replaces it on the instance with its
-        fused step, :mod:`ptc_ndof.controllers.guarded`)."""
+    def _generic_checked(
+        self, t: Any, q: Any, v: Any, q_ref: Any, v_ref: Any, a_ref: Any
+    ) -> np.ndarray:
+        """The generic checked step (a compiled stepper's fused step replaces it as the
+        instance's ``_checked``, :mod:`ptc_ndof.controllers.guarded`)."""
         with self._lock:
             return generic_step(self, t, (q, v, q_ref, v_ref, a_ref))
 
@@ -224,6 +229,7 @@ class Controller(ABC):
     def __setstate__(self, state: dict[str, Any]) -> None:
         self.__dict__.update(state)
         self._lock = threading.Lock()
+        self._checked = self._generic_checked
 
 
 _TRANSIENT = ("_lock", "_checked", "step_unchecked")
@@ -293,9 +299,9 @@ class SteppedController(Controller):
         self.diagnostics = self.stepper.diagnostics
         self.step_unchecked = self.stepper.step  # type: ignore[method-assign]  # class docstring
         if getattr(self.stepper, "checked_step", None) is not None:
-            self._checked = self._first_checked  # type: ignore[method-assign]  # class docstring
+            self._checked = self._first_checked
         else:
-            self.__dict__.pop("_checked", None)
+            self._checked = self._generic_checked
 
     def _first_checked(
         self, t: Any, q: Any, v: Any, q_ref: Any, v_ref: Any, a_ref: Any
@@ -303,10 +309,7 @@ class SteppedController(Controller):
         """Build the stepper's fused checked step on the first checked call (its kernels
         compile then, so a run that never calls ``step`` never compiles them) and take it."""
         fused = self.stepper.checked_step()  # type: ignore[attr-defined]
-        if fused is not None:
-            self._checked = fused  # type: ignore[method-assign]
-        else:
-            self.__dict__.pop("_checked", None)  # the generic checked step
+        self._checked = fused if fused is not None else self._generic_checked
         return self._checked(t, q, v, q_ref, v_ref, a_ref)
 
     @property

@@ -133,9 +133,10 @@ def _warm_up_rivals() -> None:
     for i in range(2):
         parent = model.addJoint(parent, pin.JointModelRZ(), pin.SE3.Identity(), f"j{i}")
         model.appendBodyToJoint(parent, pin.Inertia.Identity(), pin.SE3.Identity())
-    theta, ones = np.ones(20), np.ones(2)
+    theta, ones, joints = np.ones(20), np.ones(2), joint_table(model)
+    assert joints is not None  # two revolute joints
     SlWorkspace(
-        joint_table(model),
+        joints,
         model.gravity,
         ones,
         ones,
