@@ -20,6 +20,16 @@ since 2 h((v + v_r/4)/√2) − h(v − v_r/4) = h(v + v_r/4) − h(v − v_r/4)
 gravity columns appear with weights 2 − 1 = 1 and M a_r with 2 · ½. A single call cannot do
 it (h(w) is a square, the cross term B(v, v_r) is indefinite): one Slotine–Li regressor
 evaluation is two ``computeJointTorqueRegressor`` calls, exact to rounding.
+
+The law needs Y only through Y θ̂ and Yᵀ s, and neither needs Y itself (the compiled step,
+:mod:`ptc_ndof.controllers.kernels.slotine_li`, O(n) where Y costs O(n²)):
+
+- Y θ̂ is the same polarisation of the recursive Newton–Euler algorithm run with the
+  estimated inertias θ̂: 2 rnea_θ̂(q, (v + v_r/4)/√2, a_r/2) − rnea_θ̂(q, v − v_r/4, 0);
+- by power, sᵀ Y θ = Σ_j w_jᵀ f_j(θ_j), w_j the velocity of body j when the joints move at s and
+  f_j = I_j a_j + v_j ×* I_j v_j its RNEA force, so (Yᵀ s)_j = ∂(w_jᵀ f_j)/∂θ_j
+  = Φ(w_j, a_j) − Φ(v_j × w_j, v_j) at each polarisation point (weights 2 and −1), where
+  Φ(x, y) is the 10-vector with Φ(x, y)·θ = xᵀ I(θ) y.
 """
 
 from __future__ import annotations

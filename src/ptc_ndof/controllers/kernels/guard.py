@@ -121,21 +121,12 @@ def _within(
     a_ref: np.ndarray,
     limit: float,
 ) -> bool:
-    """Every |entry| ≤ limit (False for NaN and ±inf too); one loop when nq = nv."""
+    """Every |entry| ≤ limit (False for NaN and ±inf too)."""
     ok = True
-    if q.shape[0] == v.shape[0]:
-        for i in range(U(0), U(v.shape[0])):
-            ok &= (
-                (abs(q[i]) <= limit)
-                & (abs(v[i]) <= limit)
-                & (abs(q_ref[i]) <= limit)
-                & (abs(v_ref[i]) <= limit)
-                & (abs(a_ref[i]) <= limit)
-            )
-        return ok
-    for x in (q, v, q_ref, v_ref, a_ref):
-        for i in range(U(0), U(x.shape[0])):
-            ok &= abs(x[i]) <= limit
+    for i in range(U(0), U(v.shape[0])):
+        ok &= (abs(v[i]) <= limit) & (abs(v_ref[i]) <= limit) & (abs(a_ref[i]) <= limit)
+    for i in range(U(0), U(q.shape[0])):
+        ok &= (abs(q[i]) <= limit) & (abs(q_ref[i]) <= limit)
     return ok
 
 

@@ -101,13 +101,20 @@ def bench_robot(
         "rnea": rnea,
         "baseline": control_block(baseline, inputs),
         "ntsmc": control_block(ntsmc, inputs),
-        # the checked step and the law, each replaying the inputs from a reset()
-        "public": checked_block(make_controller("ptc-rlc", nominal, **params), inputs),
-        "unchecked": control_block(make_controller("ptc-rlc", nominal, **params), inputs, True),
     }
     for name in RIVALS:
         blocks[name] = control_block(make_controller(name, nominal), inputs)
     steps = interleaved(blocks, rounds)
+    # the checked step against the law alone, back to back (each from a reset()): among the
+    # blocks above the law's code would stay warm from the "ptc" block and the checked
+    # kernels' would not
+    checked = interleaved(
+        {
+            "public": checked_block(make_controller("ptc-rlc", nominal, **params), inputs),
+            "unchecked": control_block(make_controller("ptc-rlc", nominal, **params), inputs, True),
+        },
+        rounds,
+    )
     ref = interleaved({"numpy": control_block(reference, inputs), "rnea": rnea}, numpy_rounds)
 
     # full loop: simulate() over sim_seconds next to blocks of rnea + aba on the same inputs
@@ -147,8 +154,8 @@ def bench_robot(
         ntsmc_over_rnea=float(med(steps["ntsmc"] / steps["rnea"])),
         baseline_us=float(med(steps["baseline"])),
         baseline_over_rnea=float(med(steps["baseline"] / steps["rnea"])),
-        public_us=float(med(steps["public"])),
-        public_over_unchecked=float(med(steps["public"] / steps["unchecked"])),
+        public_us=float(med(checked["public"])),
+        public_over_unchecked=float(med(checked["public"] / checked["unchecked"])),
         **rivals,
     )
 
