@@ -81,9 +81,10 @@ def guard_begin(
     The claim is atomic: a numba kernel holds the GIL, so no other thread runs between the
     test of BUSY and its setting. Inlined into each guarded kernel (numba's IR inlining): a
     call of a compiled function with seven arrays costs ≈ 0.1 µs of reference counting."""
-    if fw[g + Guard.BUSY] != 0.0:
+    gs = fw[g:]  # the guard's slots: constant indices, no negative-index test per access
+    if gs[Guard.BUSY] != 0.0:
         return _BUSY
-    nq, nv = int(fw[g + Guard.NQ]), int(fw[g + Guard.NV])
+    nq, nv = int(gs[Guard.NQ]), int(gs[Guard.NV])
     if not (
         (q.shape[0] == nq)
         & (q_ref.shape[0] == nq)
@@ -92,23 +93,23 @@ def guard_begin(
         & (a_ref.shape[0] == nv)
     ):
         return _SHAPE
-    if not _within(q, v, q_ref, v_ref, a_ref, fw[g + Guard.LIMIT]):
+    if not _within(q, v, q_ref, v_ref, a_ref, gs[Guard.LIMIT]):
         return _VALUE
     if not math.isfinite(t):
         return _TIME
-    if fw[g + Guard.STARTED] != 0.0:
-        dt = fw[g + Guard.DT]
-        expected = fw[g + Guard.T_LAST] + dt
+    if gs[Guard.STARTED] != 0.0:
+        dt = gs[Guard.DT]
+        expected = gs[Guard.T_LAST] + dt
         off = abs(t - expected)
         tol = 1e-9 * dt
         # contract.check_time's rule; the ulp term only matters (and is computed) near tol
         if off > tol and off > tol + 8.0 * _ulp(max(abs(t), abs(expected))):
             return _TIME
-    _back_up(fw, g)
-    fw[g + Guard.T_PREV] = fw[g + Guard.T_LAST]
-    fw[g + Guard.STARTED_PREV] = fw[g + Guard.STARTED]
-    fw[g + Guard.T_NEXT] = t
-    fw[g + Guard.BUSY] = 1.0
+    _back_up(fw, gs)
+    gs[Guard.T_PREV] = gs[Guard.T_LAST]
+    gs[Guard.STARTED_PREV] = gs[Guard.STARTED]
+    gs[Guard.T_NEXT] = t
+    gs[Guard.BUSY] = 1.0
     return _OK
 
 
@@ -131,12 +132,12 @@ def _within(
 
 
 @njit(cache=True, inline="always")
-def _back_up(fw: np.ndarray, g: int) -> None:
-    """Copy fw[A_LO:A_HI] and fw[LO:HI] to BACKUP (unsigned indices: a vectorised copy,
-    ≈ 8× faster than with numba's signed ones)."""
-    a_lo, a_hi = U(fw[g + Guard.A_LO]), U(fw[g + Guard.A_HI])
-    lo, hi = U(fw[g + Guard.LO]), U(fw[g + Guard.HI])
-    b = U(fw[g + Guard.BACKUP])
+def _back_up(fw: np.ndarray, gs: np.ndarray) -> None:
+    """Copy fw[A_LO:A_HI] and fw[LO:HI] to BACKUP (``gs``: the guard's slots; unsigned
+    indices: a vectorised copy, ≈ 8× faster than with numba's signed ones)."""
+    a_lo, a_hi = U(gs[Guard.A_LO]), U(gs[Guard.A_HI])
+    lo, hi = U(gs[Guard.LO]), U(gs[Guard.HI])
+    b = U(gs[Guard.BACKUP])
     for i in range(U(0), a_hi - a_lo):
         fw[b + i] = fw[a_lo + i]
     b += a_hi - a_lo
@@ -148,10 +149,11 @@ def _back_up(fw: np.ndarray, g: int) -> None:
 def guard_commit(fw: np.ndarray, g: int) -> int:
     """Accept the step if the law's state fw[LO:HI] is finite: t becomes the last t; a
     Status. The claim is kept (the caller releases it once it is done with fw)."""
-    if not _span_finite(fw, U(fw[g + Guard.LO]), U(fw[g + Guard.HI])):
+    gs = fw[g:]
+    if not _span_finite(fw, U(gs[Guard.LO]), U(gs[Guard.HI])):
         return _RESULT
-    fw[g + Guard.T_LAST] = fw[g + Guard.T_NEXT]
-    fw[g + Guard.STARTED] = 1.0
+    gs[Guard.T_LAST] = gs[Guard.T_NEXT]
+    gs[Guard.STARTED] = 1.0
     return _OK
 
 
