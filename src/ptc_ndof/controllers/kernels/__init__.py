@@ -12,7 +12,8 @@ Modules, one concept each:
 - :mod:`~ptc_ndof.controllers.kernels.ntsmc`: the NTSMC kernel and :class:`NTSMCWorkspace`;
 - :mod:`~ptc_ndof.controllers.kernels.ctpid`, :mod:`~ptc_ndof.controllers.kernels.ptsmc`,
   :mod:`~ptc_ndof.controllers.kernels.slotine_li`: the rivals' kernels (CT-PID and CT-PD,
-  PT-SMC, Slotine–Li) and their workspaces;
+  PT-SMC, Slotine–Li) and their workspaces; :mod:`~ptc_ndof.controllers.kernels.spatial`:
+  the spatial-vector algebra of the Slotine–Li kernel;
 - :mod:`~ptc_ndof.controllers.kernels.guard` (the step guard of the checked
   ``Controller.step``) and :mod:`~ptc_ndof.controllers.kernels.ptc_guarded` (PTC-RLC behind it);
 

@@ -13,7 +13,8 @@ Yᵀ s. Both are linear in the bodies' parameters, so neither needs Y:
   w_jᵀ f_j = Φ(w, a) - Φ(v × w, v), Φ(x, y) = xᵀ I(θ) y linear in θ: 10 numbers per body.
 
 The joints are one-DOF revolute, prismatic or continuous joints (any axis), in Pinocchio's
-conventions (local frames, motion = [linear, angular], liMi = placement · joint(q), a0 = -g):
+conventions (local frames, motion = [linear, angular], liMi = placement · joint(q), a0 = -g;
+the algebra is :mod:`~ptc_ndof.controllers.kernels.spatial`):
 :func:`joint_table` reads them from the model, or returns None for other joints (the
 controller then runs the numpy reference). Differences from the reference are rounding
 (sums in another order, sin/cos/tanh from libm), ``tests/test_kernels_rivals.py`` bounds them
@@ -38,6 +39,7 @@ from ptc_ndof.controllers.kernels.layout import (
     guard_length,
     sl_layout,
 )
+from ptc_ndof.controllers.kernels.spatial import act_inv, add_act_force, adjoint, body_force
 
 _R2 = 1.0 / math.sqrt(2.0)
 _HEAD = len(SlSlot)
@@ -63,92 +65,6 @@ def _offsets(n: int, n_params: int) -> tuple:
     return gains, gravity, joints, theta0, gamma, theta, diag, dof, temp, scratch, scratch + _S * n
 
 
-@njit(cache=True, inline="always")
-def _act_inv(fw: np.ndarray, r: int, p: int, src: int, dst: int) -> None:
-    """Motion fw[dst:dst+6] = M⁻¹ · fw[src:src+6], M = (R at r, row-major; p at p):
-    ω' = Rᵀ ω, v' = Rᵀ (v - p × ω)."""
-    wx, wy, wz = fw[src + 3], fw[src + 4], fw[src + 5]
-    px, py, pz = fw[p], fw[p + 1], fw[p + 2]
-    ux = fw[src] - (py * wz - pz * wy)
-    uy = fw[src + 1] - (pz * wx - px * wz)
-    uz = fw[src + 2] - (px * wy - py * wx)
-    for j in range(3):
-        fw[dst + j] = fw[r + j] * ux + fw[r + 3 + j] * uy + fw[r + 6 + j] * uz
-        fw[dst + 3 + j] = fw[r + j] * wx + fw[r + 3 + j] * wy + fw[r + 6 + j] * wz
-
-
-@njit(cache=True, inline="always")
-def _inertia_times(fw: np.ndarray, th: int, y: tuple) -> tuple:
-    """I(θ) y for θ = fw[th:th+10] (m, m c, I about the frame origin: xx, xy, yy, xz, yz, zz):
-    f = m y_l - h × y_a, n = h × y_l + Ī y_a."""
-    m, hx, hy, hz = fw[th], fw[th + 1], fw[th + 2], fw[th + 3]
-    ixx, ixy, iyy = fw[th + 4], fw[th + 5], fw[th + 6]
-    ixz, iyz, izz = fw[th + 7], fw[th + 8], fw[th + 9]
-    lx, ly, lz, ax, ay, az = y
-    return (
-        m * lx - (hy * az - hz * ay),
-        m * ly - (hz * ax - hx * az),
-        m * lz - (hx * ay - hy * ax),
-        (hy * lz - hz * ly) + (ixx * ax + ixy * ay + ixz * az),
-        (hz * lx - hx * lz) + (ixy * ax + iyy * ay + iyz * az),
-        (hx * ly - hy * lx) + (ixz * ax + iyz * ay + izz * az),
-    )
-
-
-@njit(cache=True, inline="always")
-def _body_force(fw: np.ndarray, th: int, v: int, a: int) -> tuple:
-    """f = I a + v ×* (I v) for the body velocity fw[v:v+6] and acceleration fw[a:a+6]."""
-    ia = _inertia_times(fw, th, (fw[a], fw[a + 1], fw[a + 2], fw[a + 3], fw[a + 4], fw[a + 5]))
-    vl = (fw[v], fw[v + 1], fw[v + 2])
-    w = (fw[v + 3], fw[v + 4], fw[v + 5])
-    g = _inertia_times(fw, th, (vl[0], vl[1], vl[2], w[0], w[1], w[2]))
-    return (
-        ia[0] + (w[1] * g[2] - w[2] * g[1]),
-        ia[1] + (w[2] * g[0] - w[0] * g[2]),
-        ia[2] + (w[0] * g[1] - w[1] * g[0]),
-        ia[3] + (w[1] * g[5] - w[2] * g[4]) + (vl[1] * g[2] - vl[2] * g[1]),
-        ia[4] + (w[2] * g[3] - w[0] * g[5]) + (vl[2] * g[0] - vl[0] * g[2]),
-        ia[5] + (w[0] * g[4] - w[1] * g[3]) + (vl[0] * g[1] - vl[1] * g[0]),
-    )
-
-
-@njit(cache=True, inline="always")
-def _phi(fw: np.ndarray, out: int, c: float, x: tuple, y: tuple) -> None:
-    """fw[out:out+10] += c Φ(x, y), Φ(x, y)·θ = xᵀ I(θ) y:
-    [x_l·y_l, y_l × x_a - y_a × x_l, the six products of x_a and y_a]."""
-    xl0, xl1, xl2, xa0, xa1, xa2 = x
-    yl0, yl1, yl2, ya0, ya1, ya2 = y
-    fw[out] += c * (xl0 * yl0 + xl1 * yl1 + xl2 * yl2)
-    fw[out + 1] += c * ((yl1 * xa2 - yl2 * xa1) - (ya1 * xl2 - ya2 * xl1))
-    fw[out + 2] += c * ((yl2 * xa0 - yl0 * xa2) - (ya2 * xl0 - ya0 * xl2))
-    fw[out + 3] += c * ((yl0 * xa1 - yl1 * xa0) - (ya0 * xl1 - ya1 * xl0))
-    fw[out + 4] += c * (xa0 * ya0)
-    fw[out + 5] += c * (xa0 * ya1 + xa1 * ya0)
-    fw[out + 6] += c * (xa1 * ya1)
-    fw[out + 7] += c * (xa0 * ya2 + xa2 * ya0)
-    fw[out + 8] += c * (xa1 * ya2 + xa2 * ya1)
-    fw[out + 9] += c * (xa2 * ya2)
-
-
-@njit(cache=True, inline="always")
-def _adjoint(fw: np.ndarray, out: int, c: float, w: int, v: int, a: int) -> None:
-    """fw[out:out+10] += c ∂(wᵀ f)/∂θ = c [Φ(w, a) - Φ(v × w, v)]."""
-    wv = (fw[w], fw[w + 1], fw[w + 2], fw[w + 3], fw[w + 4], fw[w + 5])
-    vv = (fw[v], fw[v + 1], fw[v + 2], fw[v + 3], fw[v + 4], fw[v + 5])
-    _phi(fw, out, c, wv, (fw[a], fw[a + 1], fw[a + 2], fw[a + 3], fw[a + 4], fw[a + 5]))
-    vl0, vl1, vl2, om0, om1, om2 = vv
-    wl0, wl1, wl2, wa0, wa1, wa2 = wv
-    cross = (  # v × w (motion): (ω × w_l + v_l × w_a, ω × w_a)
-        (om1 * wl2 - om2 * wl1) + (vl1 * wa2 - vl2 * wa1),
-        (om2 * wl0 - om0 * wl2) + (vl2 * wa0 - vl0 * wa2),
-        (om0 * wl1 - om1 * wl0) + (vl0 * wa1 - vl1 * wa0),
-        om1 * wa2 - om2 * wa1,
-        om2 * wa0 - om0 * wa2,
-        om0 * wa1 - om1 * wa0,
-    )
-    _phi(fw, out, -c, cross, vv)
-
-
 def _sl_law(
     t: float,
     q: np.ndarray,
@@ -162,11 +78,35 @@ def _sl_law(
     """τ = Y(q, v, v_r, a_r) θ̂ + K_D s into tau, then θ̂ += dt Γ Yᵀ s (and the norm
     projection); e1 and s into the diagnostics (docs of :mod:`ptc_ndof.controllers.slotine_li`)."""
     n, n_params = int(fw[SlSlot.N]), int(fw[SlSlot.NP])
-    o_gains, o_grav, o_joints, o_th0, o_gam, o_th, o_diag, o_dof, o_tmp, o_scr, _ = _offsets(
-        n, n_params
-    )
-    e1_given, adapt = fw[SlSlot.E1_GIVEN] != 0.0, fw[SlSlot.ADAPT] != 0.0
-    for i in range(n):  # errors, s, and the polarisation points of the joint rates
+    o = _offsets(n, n_params)
+    adapt = fw[SlSlot.ADAPT] != 0.0
+    _errors(q, v, q_ref, v_ref, a_ref, fw, n, o[0], o[6], o[7])
+    for j in range(n):
+        _forward(q, fw, j, n, o, adapt)
+    for j in range(n - 1, -1, -1):
+        _backward(fw, tau, j, o[2], o[9])
+    _friction_and_damping(v, fw, tau, n, n_params, o[0], o[5], o[4], o[7], adapt)
+    if adapt and fw[SlSlot.NORM] != 0.0:
+        _project_norm(fw, o[5], o[3], n_params, fw[SlSlot.RADIUS])
+
+
+@njit(cache=True, inline="always")
+def _errors(
+    q: np.ndarray,
+    v: np.ndarray,
+    q_ref: np.ndarray,
+    v_ref: np.ndarray,
+    a_ref: np.ndarray,
+    fw: np.ndarray,
+    n: int,
+    o_gains: int,
+    o_diag: int,
+    o_dof: int,
+) -> None:
+    """e1, e2, s = e2 + Λ e1, and per joint the rates of the two polarisation points,
+    x1 = (v + v_r/4)/√2 with a_r/2, x2 = v - v_r/4 (v_r = v_ref + Λ e1, a_r = a_ref + Λ e2)."""
+    e1_given = fw[SlSlot.E1_GIVEN] != 0.0
+    for i in range(n):
         e1 = q_ref[i] if e1_given else q_ref[i] - q[i]
         e2 = v_ref[i] - v[i]
         lam = fw[o_gains + i]
@@ -178,74 +118,80 @@ def _sl_law(
         fw[o_dof + 3 * n + i] = s
         fw[o_diag + Diag.E1 * n + i] = e1
         fw[o_diag + Diag.S * n + i] = s
-    for j in range(n):  # forward: placements, the three velocities, two accelerations, forces
-        row, scr = o_joints + j * _W, o_scr + j * _S
-        parent = int(fw[row + SlJoint.PARENT]) - 1
-        iv, iq = int(fw[row + SlJoint.IV]), int(fw[row + SlJoint.IQ])
-        ux, uy, uz = fw[row + SlJoint.AXIS], fw[row + SlJoint.AXIS + 1], fw[row + SlJoint.AXIS + 2]
-        prismatic = fw[row + SlJoint.PRISMATIC] != 0.0
-        _placement(fw, row, scr, q, iq, prismatic, fw[row + SlJoint.UNBOUNDED] != 0.0)
-        r, p = scr + SlScratch.R, scr + SlScratch.P
-        for k in range(3):  # V1 (x1), V2 (x2), W (s): parent's velocity moved here + S x
-            dst = scr + SlScratch.V1 + 6 * k
-            x = fw[o_dof + (2 * n if k == 1 else 3 * n if k == 2 else 0) + iv]
-            if parent >= 0:
-                _act_inv(fw, r, p, o_scr + parent * _S + SlScratch.V1 + 6 * k, dst)
-            else:
-                for c in range(6):
-                    fw[dst + c] = 0.0
-            lin = 0 if prismatic else 3
-            fw[dst + lin] += ux * x
-            fw[dst + lin + 1] += uy * x
-            fw[dst + lin + 2] += uz * x
-        for k in range(2):  # A1, A2: parent's acceleration (a0 = -g) moved here + S b + v × S x
-            dst, vel = scr + SlScratch.A1 + 6 * k, scr + SlScratch.V1 + 6 * k
-            src = o_scr + parent * _S + SlScratch.A1 + 6 * k if parent >= 0 else o_grav
-            _act_inv(fw, r, p, src, dst)
-            x = fw[o_dof + (2 * n if k == 1 else 0) + iv]
-            b = fw[o_dof + n + iv] if k == 0 else 0.0
-            sx, sy, sz = ux * x, uy * x, uz * x
-            if prismatic:  # S x = (u x, 0): v × S x = (ω × u x, 0)
-                fw[dst] += ux * b + (fw[vel + 4] * sz - fw[vel + 5] * sy)
-                fw[dst + 1] += uy * b + (fw[vel + 5] * sx - fw[vel + 3] * sz)
-                fw[dst + 2] += uz * b + (fw[vel + 3] * sy - fw[vel + 4] * sx)
-            else:  # S x = (0, u x): v × S x = (v_l × u x, ω × u x)
-                fw[dst] += fw[vel + 1] * sz - fw[vel + 2] * sy
-                fw[dst + 1] += fw[vel + 2] * sx - fw[vel] * sz
-                fw[dst + 2] += fw[vel] * sy - fw[vel + 1] * sx
-                fw[dst + 3] += ux * b + (fw[vel + 4] * sz - fw[vel + 5] * sy)
-                fw[dst + 4] += uy * b + (fw[vel + 5] * sx - fw[vel + 3] * sz)
-                fw[dst + 5] += uz * b + (fw[vel + 3] * sy - fw[vel + 4] * sx)
-        th = o_th + 10 * j
-        f1 = _body_force(fw, th, scr + SlScratch.V1, scr + SlScratch.A1)
-        f2 = _body_force(fw, th, scr + SlScratch.V2, scr + SlScratch.A2)
-        for c in range(6):
-            fw[scr + SlScratch.F + c] = 2.0 * f1[c] - f2[c]
-        if adapt:  # this body's Yᵀ s, then its θ̂ (its forces above used θ̂_k)
-            for c in range(10):
-                fw[o_tmp + c] = 0.0
-            w = scr + SlScratch.W
-            _adjoint(fw, o_tmp, 2.0, w, scr + SlScratch.V1, scr + SlScratch.A1)
-            _adjoint(fw, o_tmp, -1.0, w, scr + SlScratch.V2, scr + SlScratch.A2)
-            dt = fw[SlSlot.DT]
-            for c in range(10):
-                fw[th + c] += dt * fw[o_gam + 10 * j + c] * fw[o_tmp + c]
-    for j in range(n - 1, -1, -1):  # backward: τ = Sᵀ F, F_parent += liMi · F
-        row, scr = o_joints + j * _W, o_scr + j * _S
-        f = scr + SlScratch.F
-        u0, u1, u2 = fw[row + SlJoint.AXIS], fw[row + SlJoint.AXIS + 1], fw[row + SlJoint.AXIS + 2]
-        lin = 0 if fw[row + SlJoint.PRISMATIC] != 0.0 else 3
-        tau[int(fw[row + SlJoint.IV])] = (
-            u0 * fw[f + lin] + u1 * fw[f + lin + 1] + u2 * fw[f + lin + 2]
-        )
-        parent = int(fw[row + SlJoint.PARENT]) - 1
+
+
+@njit(cache=True, inline="always")
+def _forward(q: np.ndarray, fw: np.ndarray, j: int, n: int, o: tuple, adapt: bool) -> None:
+    """Joint j's forward step: its placement, the body velocities of x1, x2 and s, the body
+    accelerations of the two points (a0 = -g), F = 2 f1 - f2, and θ̂_j += dt Γ (Yᵀ s)_j (its
+    forces above used θ̂_k)."""
+    o_grav, o_joints, o_gam, o_th, o_dof, o_tmp, o_scr = o[1], o[2], o[4], o[5], o[7], o[8], o[9]
+    row, scr = o_joints + j * _W, o_scr + j * _S
+    parent = int(fw[row + SlJoint.PARENT]) - 1
+    iv, iq = int(fw[row + SlJoint.IV]), int(fw[row + SlJoint.IQ])
+    ux, uy, uz = fw[row + SlJoint.AXIS], fw[row + SlJoint.AXIS + 1], fw[row + SlJoint.AXIS + 2]
+    prismatic = fw[row + SlJoint.PRISMATIC] != 0.0
+    _placement(fw, row, scr, q, iq, prismatic, fw[row + SlJoint.UNBOUNDED] != 0.0)
+    r, p = scr + SlScratch.R, scr + SlScratch.P
+    for k in range(3):  # V1 (x1), V2 (x2), W (s): parent's velocity moved here + S x
+        dst = scr + SlScratch.V1 + 6 * k
+        x = fw[o_dof + (2 * n if k == 1 else 3 * n if k == 2 else 0) + iv]
         if parent >= 0:
-            _add_act_force(
-                fw, scr + SlScratch.R, scr + SlScratch.P, f, o_scr + parent * _S + SlScratch.F
-            )
-    _friction_and_damping(v, fw, tau, n, n_params, o_gains, o_th, o_gam, o_dof, adapt)
-    if adapt and fw[SlSlot.NORM] != 0.0:
-        _project_norm(fw, o_th, o_th0, n_params, fw[SlSlot.RADIUS])
+            act_inv(fw, r, p, o_scr + parent * _S + SlScratch.V1 + 6 * k, dst)
+        else:
+            for c in range(6):
+                fw[dst + c] = 0.0
+        lin = 0 if prismatic else 3
+        fw[dst + lin] += ux * x
+        fw[dst + lin + 1] += uy * x
+        fw[dst + lin + 2] += uz * x
+    for k in range(2):  # A1, A2: parent's acceleration moved here + S b + v × S x
+        dst, vel = scr + SlScratch.A1 + 6 * k, scr + SlScratch.V1 + 6 * k
+        src = o_scr + parent * _S + SlScratch.A1 + 6 * k if parent >= 0 else o_grav
+        act_inv(fw, r, p, src, dst)
+        x = fw[o_dof + (2 * n if k == 1 else 0) + iv]
+        b = fw[o_dof + n + iv] if k == 0 else 0.0
+        sx, sy, sz = ux * x, uy * x, uz * x
+        if prismatic:  # S x = (u x, 0): v × S x = (ω × u x, 0)
+            fw[dst] += ux * b + (fw[vel + 4] * sz - fw[vel + 5] * sy)
+            fw[dst + 1] += uy * b + (fw[vel + 5] * sx - fw[vel + 3] * sz)
+            fw[dst + 2] += uz * b + (fw[vel + 3] * sy - fw[vel + 4] * sx)
+        else:  # S x = (0, u x): v × S x = (v_l × u x, ω × u x)
+            fw[dst] += fw[vel + 1] * sz - fw[vel + 2] * sy
+            fw[dst + 1] += fw[vel + 2] * sx - fw[vel] * sz
+            fw[dst + 2] += fw[vel] * sy - fw[vel + 1] * sx
+            fw[dst + 3] += ux * b + (fw[vel + 4] * sz - fw[vel + 5] * sy)
+            fw[dst + 4] += uy * b + (fw[vel + 5] * sx - fw[vel + 3] * sz)
+            fw[dst + 5] += uz * b + (fw[vel + 3] * sy - fw[vel + 4] * sx)
+    th = o_th + 10 * j
+    f1 = body_force(fw, th, scr + SlScratch.V1, scr + SlScratch.A1)
+    f2 = body_force(fw, th, scr + SlScratch.V2, scr + SlScratch.A2)
+    for c in range(6):
+        fw[scr + SlScratch.F + c] = 2.0 * f1[c] - f2[c]
+    if adapt:
+        for c in range(10):
+            fw[o_tmp + c] = 0.0
+        w = scr + SlScratch.W
+        adjoint(fw, o_tmp, 2.0, w, scr + SlScratch.V1, scr + SlScratch.A1)
+        adjoint(fw, o_tmp, -1.0, w, scr + SlScratch.V2, scr + SlScratch.A2)
+        dt = fw[SlSlot.DT]
+        for c in range(10):
+            fw[th + c] += dt * fw[o_gam + 10 * j + c] * fw[o_tmp + c]
+
+
+@njit(cache=True, inline="always")
+def _backward(fw: np.ndarray, tau: np.ndarray, j: int, o_joints: int, o_scr: int) -> None:
+    """Joint j's backward step: τ_j = Sᵀ F_j, F_parent += liMi · F_j."""
+    row, scr = o_joints + j * _W, o_scr + j * _S
+    f = scr + SlScratch.F
+    u0, u1, u2 = fw[row + SlJoint.AXIS], fw[row + SlJoint.AXIS + 1], fw[row + SlJoint.AXIS + 2]
+    lin = 0 if fw[row + SlJoint.PRISMATIC] != 0.0 else 3
+    tau[int(fw[row + SlJoint.IV])] = u0 * fw[f + lin] + u1 * fw[f + lin + 1] + u2 * fw[f + lin + 2]
+    parent = int(fw[row + SlJoint.PARENT]) - 1
+    if parent >= 0:
+        add_act_force(
+            fw, scr + SlScratch.R, scr + SlScratch.P, f, o_scr + parent * _S + SlScratch.F
+        )
 
 
 @njit(cache=True, inline="always")
@@ -286,25 +232,6 @@ def _placement(
         for k in range(3):
             fw[r + 3 * i + k] = a0 * rj[k] + a1 * rj[3 + k] + a2 * rj[6 + k]
         fw[scr + SlScratch.P + i] = fw[row + SlJoint.P + i]
-
-
-@njit(cache=True, inline="always")
-def _add_act_force(fw: np.ndarray, r: int, p: int, src: int, dst: int) -> None:
-    """fw[dst:dst+6] += M · fw[src:src+6] (force): f' = R f, n' = R n + p × f'."""
-    f0, f1, f2 = fw[src], fw[src + 1], fw[src + 2]
-    n0, n1, n2 = fw[src + 3], fw[src + 4], fw[src + 5]
-    g = (
-        fw[r] * f0 + fw[r + 1] * f1 + fw[r + 2] * f2,
-        fw[r + 3] * f0 + fw[r + 4] * f1 + fw[r + 5] * f2,
-        fw[r + 6] * f0 + fw[r + 7] * f1 + fw[r + 8] * f2,
-    )
-    px, py, pz = fw[p], fw[p + 1], fw[p + 2]
-    fw[dst] += g[0]
-    fw[dst + 1] += g[1]
-    fw[dst + 2] += g[2]
-    fw[dst + 3] += fw[r] * n0 + fw[r + 1] * n1 + fw[r + 2] * n2 + (py * g[2] - pz * g[1])
-    fw[dst + 4] += fw[r + 3] * n0 + fw[r + 4] * n1 + fw[r + 5] * n2 + (pz * g[0] - px * g[2])
-    fw[dst + 5] += fw[r + 6] * n0 + fw[r + 7] * n1 + fw[r + 8] * n2 + (px * g[1] - py * g[0])
 
 
 @njit(cache=True, inline="always")
