@@ -62,7 +62,7 @@ def test_run_ur5_with_ct_pd_by_display_names():
         ({"noise_q": 1e-3}, "'noise_q' is a plant option (pass plant={...})"),
         ({"plant": {"torque_limt": 5.0}}, "did you mean 'torque_limit' (a plant option"),
         ({"plant": {"k": 5.0}}, "'k' is a gain of ptc-rlc"),
-        ({"controller": "ctpd", "k": 5.0}, "its gains are dt, kd, kp"),
+        ({"controller": "ctpd", "k": 5.0}, "its gains are backend, dt, kd, kp"),
     ],
 )
 def test_misspelt_keywords_get_a_suggestion_and_their_kind(kwargs, words):
