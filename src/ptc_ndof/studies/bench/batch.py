@@ -20,15 +20,20 @@ import statistics
 import time
 import warnings
 from collections.abc import Callable, Sequence
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import pinocchio as pin
 
+if TYPE_CHECKING:
+    from ptc_ndof.scenario import Scenario
+    from ptc_ndof.simulation.world import World
+
+
 __all__ = ["bench_batch", "format_batch_report"]
 
 
-def _floor_block(world: Any, batch: int, threads: int, steps: int) -> Callable[[], float]:
+def _floor_block(world: World, batch: int, threads: int, steps: int) -> Callable[[], float]:
     """One round of the physics floor: ``steps`` × (rneaInParallel + abaInParallel)."""
     nominal, true = world.nominal.model, world.plant.model
     pools = pin.ModelPool(nominal, batch), pin.ModelPool(true, batch)
@@ -47,7 +52,9 @@ def _floor_block(world: Any, batch: int, threads: int, steps: int) -> Callable[[
     return run
 
 
-def _batched_block(scenario: Any, world: Any, batch: int, threads: int) -> Callable[[], float]:
+def _batched_block(
+    scenario: Scenario, world: World, batch: int, threads: int
+) -> Callable[[], float]:
     from ptc_ndof.scenario import run_batch
 
     variants = [{"controller_params": {"k": 10.0 + 0.2 * i}} for i in range(batch)]

@@ -375,14 +375,14 @@ class _Setup:
     objective: Any
     space: dict[str, Any]
     fixed: dict[str, Any]
-    scenario: Any
+    scenario: Scenario
     trials: int
     backend: str = "processes"
 
     @classmethod
     def check(
         cls,
-        scenario: Any,
+        scenario: Scenario,
         trials: Any,
         objective: Any,
         backend: str,

@@ -47,12 +47,20 @@ import time
 import warnings
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from ptc_ndof.errors import PtcError, SimulationDiverged, UnknownNameError
 from ptc_ndof.simulation import metrics
+
+if TYPE_CHECKING:
+    from ptc_ndof.scenario import Scenario
+    from ptc_ndof.simulation.batch import BatchResult
+    from ptc_ndof.simulation.loop import DivergenceGuard
+    from ptc_ndof.simulation.result import Result
+    from ptc_ndof.simulation.world import World
+
 
 __all__ = [
     "OBJECTIVES",
@@ -68,14 +76,14 @@ FALLBACK = {"ss_rms": 1e-2, "torque_tv": 100.0, "peak_torque": 100.0}
 """Yardsticks when the defaults' own run failed."""
 
 
-def window_start(scenario: Any) -> float:
+def window_start(scenario: Scenario) -> float:
     """Start of the tuning window, s (see the module docstring)."""
     duration = float(scenario.duration)
     Tc = float(scenario.Tc)
     return Tc if Tc < 0.8 * duration else 0.5 * duration
 
 
-def _peak_ratio(result: Any) -> float:
+def _peak_ratio(result: Result) -> float:
     limits = result.meta.get("effort_limit") or []
     lim = np.array([math.inf if x is None else x for x in limits], dtype=float)
     finite = np.isfinite(lim)
@@ -84,12 +92,12 @@ def _peak_ratio(result: Any) -> float:
     return float(np.max(np.max(np.abs(result.tau[:, finite]), axis=0) / lim[finite]))
 
 
-def _plant_clips(result: Any) -> bool:
+def _plant_clips(result: Result) -> bool:
     plant = result.meta.get("plant") or {}
     return bool(plant.get("saturate")) or plant.get("torque_limit") is not None
 
 
-def measure(result: Any, t_start: float) -> dict[str, Any]:
+def measure(result: Result, t_start: float) -> dict[str, Any]:
     """The trial metrics of a Result (module docstring)."""
     out = dict(metrics.summary(result))
     out["ss_rms"] = metrics.ss_rms(result, t_start)
@@ -125,7 +133,8 @@ def evaluate(job: tuple[Any, Any, float]) -> dict[str, Any]:
 
 
 def evaluate_batch(
-    job: tuple[Any, list[dict[str, Any]], Any, float], world: Any = None
+    job: tuple[Scenario, list[dict[str, Any]], DivergenceGuard, float],
+    world: World | None = None,
 ) -> list[dict[str, Any]]:
     """Run the trials ``(scenario, variants, guard, t_start)`` as one lockstep batch
     (:func:`ptc_ndof.run_batch`, the scenario's ``world`` reused if given) and return one
@@ -154,7 +163,7 @@ def evaluate_batch(
     return [_batch_row(batch, i, share) for i in range(len(batch))]
 
 
-def _batch_row(batch: Any, i: int, wall_time: float) -> dict[str, Any]:
+def _batch_row(batch: BatchResult, i: int, wall_time: float) -> dict[str, Any]:
     """The trial metrics of variant i of a BatchResult (what :func:`measure` reads off a
     Result, from the batch's accumulators)."""
     row: dict[str, Any] = {"status": batch.status[i], "error": batch.errors[i]}
