@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 from helpers import robot
 
+import ptc_ndof
 from ptc_ndof.controllers import ParameterWarning, make_controller
 from ptc_ndof.errors import ShapeError
 
@@ -49,3 +50,12 @@ def test_every_gain_is_scalar_or_per_joint(controller: str, gains: tuple[str, ..
     for g in gains:
         with pytest.raises(ShapeError, match=str(n)):
             make_controller(controller, nominal, **{g: np.ones(n - 1)})
+
+
+@pytest.mark.parametrize("name", sorted(ptc_ndof.CONTROLLERS))
+def test_a_controller_prints_its_law_robot_and_gains(name: str) -> None:
+    text = repr(ptc_ndof.make_controller(name, ptc_ndof.load_robot("panda")))
+    assert text.startswith(
+        type(ptc_ndof.make_controller(name, ptc_ndof.load_robot("two-link"))).__name__
+    )
+    assert f"'{name}' on panda" in text and "n=7" in text and "object at 0x" not in text

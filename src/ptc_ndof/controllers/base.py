@@ -222,6 +222,15 @@ class Controller(ABC):
         """Name and parameters as plain JSON-able values."""
         return {"controller": self.name, **_jsonable(asdict(self.params))}
 
+    def __repr__(self) -> str:
+        """``PTCRLC('ptc-rlc' on panda, n=7, dt=0.001, backend='numba', k=…, …)``: the law,
+        its robot and its parameters (long arrays shortened)."""
+        params = _jsonable(asdict(self.params))
+        shown = ", ".join(f"{k}={_short_value(v)}" for k, v in params.items() if k != "dt")
+        robot = getattr(getattr(self, "robot", None), "name", "?")
+        dt = params.get("dt", "?")
+        return f"{type(self).__name__}({self.name!r} on {robot}, n={self.n}, dt={dt}, {shown})"
+
     def __getstate__(self) -> dict[str, Any]:
         # a lock does not pickle, nor does a fused step (a closure over compiled code)
         return {k: v for k, v in self.__dict__.items() if k not in _TRANSIENT}
@@ -374,6 +383,13 @@ def check_backend(backend: Any) -> None:
             f"backend must be one of {BACKENDS} (numba: compiled fast path, numpy: the "
             f"reference), got {backend!r}"
         )
+
+
+def _short_value(value: Any) -> str:
+    """A parameter for a repr: a per-joint list shown as [first, …, last] past 4 values."""
+    if isinstance(value, list) and len(value) > 4:
+        return f"[{value[0]!r}, …, {value[-1]!r}] ({len(value)})"
+    return repr(value)
 
 
 def _jsonable(d: dict[str, Any]) -> dict[str, Any]:
