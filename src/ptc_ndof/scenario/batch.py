@@ -56,7 +56,7 @@ def run_batch(
         scenario: The shared task.
         variants: Dicts of :data:`BATCH_FIELDS` (``{}`` is the scenario itself).
         threads: Threads of the batched Pinocchio calls (default 1; see
-            :func:`ptc_ndof.simulation.batch.default_threads`).
+            :data:`ptc_ndof.simulation.batch.DEFAULT_THREADS`).
         keep: "metrics" (default: summaries only) or "all" (also every variant's Result,
             :meth:`~ptc_ndof.simulation.batch.BatchResult.result`).
         log_every: Use (and keep) every k-th step, as ``Scenario(log_every=k)`` does

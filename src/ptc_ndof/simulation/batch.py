@@ -30,7 +30,7 @@ from ptc_ndof.simulation.batch_engine import (
     Lockstep,
     LockstepOutcome,
     bad_sample,
-    compiled_law,
+    path_of,
 )
 from ptc_ndof.simulation.loop import DivergenceGuard
 from ptc_ndof.simulation.metrics import METRICS
@@ -41,7 +41,7 @@ if TYPE_CHECKING:
     from ptc_ndof.model.robot import Robot
     from ptc_ndof.simulation.world import World
 
-__all__ = ["KEEP", "BatchResult", "Lane", "simulate_batch"]
+__all__ = ["DEFAULT_THREADS", "KEEP", "BatchResult", "Lane", "simulate_batch"]
 
 KEEP = ("metrics", "all")
 """What a batch keeps: the metrics of every variant, or also every variant's logs."""
@@ -109,16 +109,13 @@ class BatchResult:
         return pd.DataFrame(rows)
 
 
-def default_threads(batch: int) -> int:
-    """Threads of the batched Pinocchio calls by default: one.
+DEFAULT_THREADS = 1
+"""Threads of the batched Pinocchio calls by default: one.
 
-    Each lockstep step makes two short parallel calls (a few µs of work per variant); on a
-    machine whose cores are busy with anything else, a thread preempted at their barrier
-    stalls the whole step (measured: 25 µs a Panda state-step instead of 5 with 2 threads on
-    2 loaded cores). Pass ``threads=`` (``--threads``) on an otherwise idle machine.
-    """
-    del batch
-    return 1
+Each lockstep step makes two short parallel calls (a few µs of work per variant); on a machine
+whose cores are busy with anything else, a thread preempted at their barrier stalls the whole
+step (measured: 25 µs a Panda state-step instead of 5 with 2 threads on 2 loaded cores). Pass
+``threads=`` (``--threads``) on an otherwise idle machine."""
 
 
 def simulate_batch(
@@ -142,7 +139,7 @@ def simulate_batch(
         guard: Divergence bounds of every variant.
         log_every: Metrics (and kept logs) use steps 0, k, 2k... as a single run with
             ``log_every=k`` would.
-        threads: Threads of Pinocchio's batched calls (default 1: :func:`default_threads`).
+        threads: Threads of Pinocchio's batched calls (default :data:`DEFAULT_THREADS`).
         keep: "metrics" or "all" (also each variant's Result, :meth:`BatchResult.result`).
         feasible: The ``feasible`` metric per lane (the pre-run check; nan: unchecked).
         result_meta: meta of variant i's Result (with keep="all").
@@ -156,7 +153,7 @@ def simulate_batch(
     if keep not in KEEP:
         raise ParameterError(f"keep must be one of {KEEP}, got {keep!r}")
     log_every = validation.integer("log_every", log_every, 1, "(keep every k-th step)")
-    threads = default_threads(len(lanes)) if threads is None else threads
+    threads = DEFAULT_THREADS if threads is None else threads
     threads = validation.integer("threads", threads, 1, "(threads of the batched calls)")
     groups: dict[tuple[bool, bool], list[int]] = {}
     for i, lane in enumerate(lanes):  # a variant off the compiled path keeps the rest on it
@@ -177,7 +174,7 @@ def simulate_batch(
     for i, lane in enumerate(lanes):
         out, b = placed[i]
         status, error, t_end = _status(out, b, world.dt)
-        summary = _summary(out, b, lane, world.dt * log_every, feasible[b])
+        summary = _summary(out, b, feasible[b])
         if status != "complete":
             summary = dict.fromkeys(summary, math.nan)
         batch.summaries.append(summary)
@@ -198,15 +195,6 @@ def simulate_batch(
                 _result(out, b, meta, status, log_every, t_end, world.dt, world.robot)
             )
     return batch
-
-
-def path_of(lane: Lane, first: Lane) -> tuple[bool, bool]:
-    """(compiled law, compiled plant) of a lane: which lockstep group it runs in."""
-    law = compiled_law(lane.controller) is not None and lane.controller.nominal.euclidean
-    plant = getattr(lane.plant, "_fast", None) is not None and (
-        lane.plant.model is first.plant.model or lane.plant.model == first.plant.model
-    )
-    return law, plant
 
 
 def _merged_meta(metas: list[dict[str, Any]]) -> dict[str, Any]:
@@ -252,15 +240,12 @@ def _status(out: LockstepOutcome, b: int, dt: float) -> tuple[str, str | None, f
     return "complete", None, float(out.times[-1] + dt) if out.times.size else 0.0
 
 
-def _summary(
-    out: LockstepOutcome, b: int, lane: Lane, sample_dt: float, feasible: float
-) -> dict[str, Any]:
+def _summary(out: LockstepOutcome, b: int, feasible: float) -> dict[str, Any]:
     """The keys of metrics.summary from variant b's accumulators (see batch_kernels)."""
     acc, accj, times = out.acc[b], out.accj[b], out.times
     A, J = bk.Acc, bk.Joint
     rows = int(acc[A.ROWS])
     n = accj.shape[1]
-    del sample_dt, lane
     values: dict[str, Any] = {
         "ss_start": float(out.ss_start) if rows else math.nan,
         "peak_torque_applied": float(acc[A.PEAK_APPLIED]) if rows else 0.0,

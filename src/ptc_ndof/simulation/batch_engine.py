@@ -38,7 +38,7 @@ from ptc_ndof.simulation.metrics import CHATTER_CUTOFF, SETTLE_BAND, SS_START
 if TYPE_CHECKING:
     from ptc_ndof.simulation.world import World
 
-__all__ = ["Lane", "Lockstep", "LockstepOutcome", "compiled_law"]
+__all__ = ["Lane", "Lockstep", "LockstepOutcome", "compiled_law", "path_of"]
 
 WHAT = ("q", "v", "e1", "l_hat", "tau", "state after the plant step")
 
@@ -140,9 +140,7 @@ class Lockstep:
     # -- set-up ---------------------------------------------------------------------------
     def _laws(self) -> None:
         compiled = [compiled_law(lane.controller) for lane in self.lanes]
-        self.compiled_laws = (
-            all(c is not None for c in compiled) and self.world.nominal.is_euclidean
-        )
+        self.compiled_laws = all(path_of(lane, self.lanes[0])[0] for lane in self.lanes)
         B, n = self.B, self.n
         self.imeta = np.zeros((B, len(bk.Meta)), dtype=np.int64)
         self.imeta[:, bk.Meta.ACTIVE] = 1
@@ -171,10 +169,8 @@ class Lockstep:
     def _plants(self) -> None:
         plants = [lane.plant for lane in self.lanes]
         model = plants[0].model
-        self.compiled_plant = all(
-            getattr(p, "_fast", None) is not None and _same_model(p.model, model) for p in plants
-        )
-        B, n, nq = self.B, self.n, self.nq
+        self.compiled_plant = all(path_of(lane, self.lanes[0])[1] for lane in self.lanes)
+        B, n = self.B, self.n
         self.q = np.stack([np.asarray(p.q, dtype=float) for p in plants])
         self.v = np.stack([np.asarray(p.v, dtype=float) for p in plants])
         measured = [p.measured() for p in plants]
@@ -188,7 +184,6 @@ class Lockstep:
             self.q_meas, self.v_meas = self.q, self.v  # ideal sensors: one state
         else:
             self.pw = np.zeros((B, 1))
-        del nq
 
     def _metrics_arrays(self) -> None:
         B, n, dt, every = self.B, self.n, self.dt, self.log_every
@@ -456,8 +451,14 @@ class Lockstep:
 _WORLD = pin.Convention.WORLD
 
 
-def _same_model(a: pin.Model, b: pin.Model) -> bool:
-    return a is b or a == b
+def path_of(lane: Lane, first: Lane) -> tuple[bool, bool]:
+    """(compiled law, compiled plant) of a lane: whether its law runs on the batched kernels
+    (a compiled stepper on an arm without continuous joints) and its plant on the batched
+    Euler step (the plant's compiled fast path, on ``first``'s true model)."""
+    law = compiled_law(lane.controller) is not None and lane.controller.nominal.euclidean
+    model, other = lane.plant.model, first.plant.model
+    plant = getattr(lane.plant, "_fast", None) is not None and (model is other or model == other)
+    return law, plant
 
 
 def _law(controller: Controller) -> Any:
