@@ -47,13 +47,15 @@ def robot_name(text: str) -> str:
     text = text.strip()
     if text.lower().startswith("chain:"):
         return text.lower()
-    if text in registry.SHIPPED or _is_path(text):
+    if text in registry.SHIPPED or is_path_spec(text):
         return text
     names = {name.lower(): name for name in (*registry.SHIPPED, *sorted(erd_names()))}
     return names.get(text.lower(), text)
 
 
-def _is_path(text: str) -> bool:
+def is_path_spec(text: str) -> bool:
+    """A spec that names a file (a .urdf/.xml name, a path with a separator, an existing
+    file), not a registry, example-robot-data or generated robot."""
     return text.endswith((".urdf", ".xml")) or "/" in text or "\\" in text or _exists(text)
 
 
@@ -164,7 +166,7 @@ def _load_text(text: str, lock: Sequence[str] | None, package_dirs: Sequence[str
     elif text in registry.SHIPPED:
         robot = Robot.from_urdf(registry.shipped_path(text), name=text, check=False)
         robot.spec = text
-    elif _is_path(text):
+    elif is_path_spec(text):
         robot = Robot.from_urdf(text, package_dirs=package_dirs)
     elif text in erd_names():
         robot = load_example_robot_data(text)

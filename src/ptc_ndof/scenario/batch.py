@@ -19,13 +19,13 @@ import dataclasses
 from collections.abc import Mapping, Sequence
 from typing import TYPE_CHECKING, Any
 
-from ptc_ndof.controllers import controller_class, make_controller
+from ptc_ndof.controllers import make_controller
 from ptc_ndof.design.feasibility import precheck, warn_if_infeasible
 from ptc_ndof.errors import ParameterError
 from ptc_ndof.plant import PlantParams, make_plant
 from ptc_ndof.scenario.built import Built
 from ptc_ndof.simulation.batch import BatchResult, Lane, simulate_batch
-from ptc_ndof.simulation.loop import DivergenceGuard, require_run_memory
+from ptc_ndof.simulation.loop import DivergenceGuard
 
 if TYPE_CHECKING:
     from ptc_ndof.scenario.core import Scenario
@@ -163,16 +163,7 @@ def _lane(
     """The variant's controller, plant and initial state on the shared world."""
     robot = world.robot
     params = sc.plant_params(robot)
-    cls = controller_class(sc.controller)
-    require_run_memory(
-        duration=sc.duration,
-        dt=sc.dt,
-        n=robot.nv,
-        nq=robot.nq,
-        log_every=sc.log_every,
-        delay_steps=params.delay_steps,
-        Tc=sc.Tc if cls.takes_Tc else None,
-    )
+    sc.require_memory(robot, params)
     plant = make_plant(world.true, params, sc.dt, seed=int(sc.seed), disturbance=sc.disturbance)
     q0, v0 = sc._initial_state(robot, world.reference)
     lane_world = dataclasses.replace(

@@ -25,11 +25,13 @@ from ptc_ndof.design.gains import default_gains
 from ptc_ndof.errors import DisturbanceError, ParameterError, ShapeError, UnknownNameError
 from ptc_ndof.model.loading import (
     RobotSpec,
+    is_path_spec,
     is_robot_wrapper,
     load_robot,
     robot_label,
     robot_name,
 )
+from ptc_ndof.model.registry import SHIPPED
 from ptc_ndof.model.robot import Robot
 from ptc_ndof.plant import PlantParams, default_plant_params, make_plant
 from ptc_ndof.plant.disturbance import DisturbanceFn
@@ -50,16 +52,8 @@ _DESIGNED: dict[tuple[Any, ...], dict[str, Any]] = {}
 
 def _named_robot(spec: str) -> bool:
     """A spec that names a shipped, example-robot-data or generated robot (not a file)."""
-    from ptc_ndof.model.registry import SHIPPED
-
     text = spec.strip()
-    return (
-        text in SHIPPED
-        or text.startswith("chain:")
-        or not (
-            text.endswith((".urdf", ".xml")) or "/" in text or "\\" in text or Path(text).exists()
-        )
-    )
+    return text in SHIPPED or text.startswith("chain:") or not is_path_spec(text)
 
 
 @dataclass(frozen=True)
@@ -177,17 +171,8 @@ class Scenario:
             robot = load_robot(self.robot, lock=self.lock)
         true = self.true_arm(robot)
         nominal = robot.scaled(self.nominal_mass_scale)
-        cls = controller_class(self.controller)  # unknown name → error before any work
         plant_params = self.plant_params(robot)
-        require_run_memory(
-            duration=self.duration,
-            dt=self.dt,
-            n=robot.nv,
-            nq=robot.nq,
-            log_every=self.log_every,
-            delay_steps=plant_params.delay_steps,
-            Tc=self.Tc if cls.takes_Tc else None,
-        )
+        self.require_memory(robot, plant_params)
         plant = make_plant(
             true, plant_params, self.dt, seed=int(self.seed), disturbance=self.disturbance
         )
@@ -207,6 +192,21 @@ class Scenario:
             seed=int(self.seed),
             disturbance=self.disturbance,
             Tc=float(self.Tc),
+        )
+
+    def require_memory(self, robot: Robot, plant_params: PlantParams) -> None:
+        """Refuse a run of this scenario on ``robot`` whose arrays exceed the memory limit
+        (:func:`~ptc_ndof.simulation.loop.require_run_memory`; an unknown controller name
+        fails here too, before any work)."""
+        takes_Tc = controller_class(self.controller).takes_Tc
+        require_run_memory(
+            duration=self.duration,
+            dt=self.dt,
+            n=robot.nv,
+            nq=robot.nq,
+            log_every=self.log_every,
+            delay_steps=plant_params.delay_steps,
+            Tc=self.Tc if takes_Tc else None,
         )
 
     def default_parameters(self, world: World) -> dict[str, Any]:
@@ -322,7 +322,7 @@ class Scenario:
 
     def run_batch(self, variants: Sequence[Mapping[str, Any]], **options: Any) -> BatchResult:
         """:func:`ptc_ndof.run_batch` of this scenario (same options)."""
-        from ptc_ndof.scenario.batch import run_batch
+        from ptc_ndof.scenario.batch import run_batch  # (the batch module builds on Scenario)
 
         return run_batch(self, variants, **options)
 
