@@ -86,10 +86,16 @@ def window_start(scenario: Scenario) -> float:
 def _peak_ratio(result: Result) -> float:
     limits = result.meta.get("effort_limit") or []
     lim = np.array([math.inf if x is None else x for x in limits], dtype=float)
-    finite = np.isfinite(lim)
-    if result.tau.size == 0 or not finite.any():
+    peak = np.max(np.abs(result.tau), axis=0) if result.tau.size else None
+    return _ratio(peak, lim)
+
+
+def _ratio(peak: np.ndarray | None, limit: np.ndarray) -> float:
+    """max over the joints with a finite effort limit of peak |τ_i| / τ_lim,i (nan: none)."""
+    finite = np.isfinite(limit)
+    if peak is None or not finite.any():
         return math.nan
-    return float(np.max(np.max(np.abs(result.tau[:, finite]), axis=0) / lim[finite]))
+    return float(np.max(peak[finite] / limit[finite]))
 
 
 def _plant_clips(result: Result) -> bool:
@@ -174,13 +180,7 @@ def _batch_row(batch: BatchResult, i: int, wall_time: float) -> dict[str, Any]:
         out["ss_rms"] = extras["ss_rms_window"]
         out["ss_max"] = out["e_max_after_Tc"] = extras["ss_max_window"]
         lim = np.asarray(extras["effort_limit"], dtype=float)
-        finite = np.isfinite(lim)
-        peak = extras["peak_per_joint"]
-        out["peak_ratio"] = (
-            float(np.max(peak[finite] / lim[finite]))
-            if finite.any() and peak is not None
-            else math.nan
-        )
+        out["peak_ratio"] = _ratio(extras["peak_per_joint"], lim)
         row.update(
             {k: float(v) if isinstance(v, (int, float, np.floating)) else v for k, v in out.items()}
         )
