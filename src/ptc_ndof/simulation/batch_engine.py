@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pinocchio as pin
@@ -32,7 +32,13 @@ from ptc_ndof.controllers.compiled import NumbaNtsmcStepper, NumbaPtcStepper
 from ptc_ndof.controllers.kernels.layout import PtcScalar
 from ptc_ndof.plant import Plant
 from ptc_ndof.simulation import batch_kernels as bk
-from ptc_ndof.simulation.loop import _CHUNK, DivergenceGuard, _check_reference, _sample_reference
+from ptc_ndof.simulation.loop import (
+    _CHUNK,
+    DivergenceGuard,
+    _check_reference,
+    _law,
+    _sample_reference,
+)
 from ptc_ndof.simulation.metrics import CHATTER_CUTOFF, SETTLE_BAND, SS_START
 
 if TYPE_CHECKING:
@@ -148,6 +154,8 @@ class Lockstep:
         self.u, self.tau = np.zeros((B, n)), np.zeros((B, n))
         self.diag = np.zeros((B, len(DIAGNOSTICS), n))
         self.j_hat = np.zeros(B)
+        # the step each variant's law runs on the per-variant path (the single loop's rule)
+        self.steppers = [_law(lane.controller) for lane in self.lanes]
         if self.compiled_laws:
             width = max(c[0].shape[0] for c in compiled if c is not None)
             self.fw = np.zeros((B, width))
@@ -372,10 +380,10 @@ class Lockstep:
                 bk.laws_post(self.tau, self.fw, self.diag, self.imeta)
             return
         active = self.imeta[:, bk.Meta.ACTIVE]
-        for b, lane in enumerate(self.lanes):
+        for b, (lane, law) in enumerate(zip(self.lanes, self.steppers, strict=True)):
             if active[b]:
                 ctrl = lane.controller
-                self.tau[b] = _law(ctrl)(t, self.q_meas[b], self.v_meas[b], q_ref, v_ref, a_ref)
+                self.tau[b] = law(t, self.q_meas[b], self.v_meas[b], q_ref, v_ref, a_ref)
                 self.diag[b] = ctrl.diagnostics
                 self.j_hat[b] = ctrl.J_hat
 
@@ -459,14 +467,6 @@ def path_of(lane: Lane, first: Lane) -> tuple[bool, bool]:
     model, other = lane.plant.model, first.plant.model
     plant = getattr(lane.plant, "_fast", None) is not None and (model is other or model == other)
     return law, plant
-
-
-def _law(controller: Controller) -> Any:
-    """The step the loop calls (the loop module's rule: the unchecked law unless ``step`` was
-    replaced on the instance)."""
-    from ptc_ndof.simulation.loop import _law as loop_law
-
-    return loop_law(controller)
 
 
 def bad_sample(acc_row: np.ndarray) -> tuple[int, str, int, float] | None:
